@@ -1,0 +1,364 @@
+"""6-DOF quaternion Fossen model of an underwater vehicle, with ocean current.
+
+Equations of motion (Fossen 2021, *Handbook of Marine Craft Hydrodynamics and
+Motion Control*, 2nd ed., eqs. 2.82, 6.1 and 10.1-10.4; paper 000 eq. 5)::
+
+    p_dot = R(q) v                                  (NED position, ground velocity)
+    q_dot = 1/2 q (x) [0, omega]
+    M_RB nu_dot + C_RB(nu) nu + M_A nu_r_dot + C_A(nu_r) nu_r
+        + D(nu_r) nu_r + g(q) = tau + tau_ext
+
+with ``nu = [v, omega] = [u v w p q r]`` the body FRD velocity, ``nu_r = nu - nu_c``
+the velocity relative to an irrotational current ``nu_c = [R(q)^T v_c, 0]`` that is
+constant in NED. Because ``v_c`` is constant in NED, ``d/dt (R^T v_c) = v_c_b x omega``,
+so ``nu_r_dot = nu_dot - [v_c_b x omega, 0]`` and::
+
+    (M_RB + M_A) nu_dot = tau + tau_ext - C_RB(nu) nu - C_A(nu_r) nu_r
+                          - D(nu_r) nu_r - g(q) + M_A [v_c_b x omega, 0]
+
+``C_RB`` and ``C_A`` both use the velocity-independent Kirchhoff parameterisation
+of a symmetric mass matrix (Fossen 2021, Thm 3.2 and eq. 6.43)::
+
+    C(M, nu) = [[0, -S(M11 v + M12 w)], [-S(M11 v + M12 w), -S(M21 v + M22 w)]]
+
+which is skew-symmetric, so ``nu^T C nu = 0`` (C does no work). The damping is
+``D(nu_r) = diag(D_linear) + diag(D_quadratic) |nu_r|`` and the restoring vector,
+with ``f_g = R^T [0, 0, W]`` and ``f_b = -R^T [0, 0, B]``, is
+``g(q) = -[f_g + f_b; r_g x f_g + r_b x f_b]`` (Fossen 2021, eq. 4.6).
+
+The integrator is a fixed-step RK4 with the input held over the step and the
+quaternion renormalised at the end. The hot path (:meth:`FossenModel.step`)
+works on Python floats with the constant matrices pre-split into their non-zero
+entries: for 13 states a handful of scalar operations is several times faster
+than numpy's per-call overhead. :meth:`FossenModel.derivative_reference` is the
+same model written with the matrices, used by tests to check the fast path.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from auv_dynamics import quaternion as quat
+from auv_dynamics.vehicle import Vehicle, skew
+
+FloatArray = NDArray[np.float64]
+
+STATE_SIZE = 13
+POSITION = slice(0, 3)
+QUATERNION = slice(3, 7)
+VELOCITY = slice(7, 13)
+LINEAR_VELOCITY = slice(7, 10)
+ANGULAR_VELOCITY = slice(10, 13)
+
+
+class StateError(ValueError):
+    """A state, wrench or current vector has the wrong shape or is not finite."""
+
+
+@dataclass(frozen=True)
+class State:
+    """Named view of a state vector ``x = [p_ned(3), q_wxyz(4), nu(6)]``."""
+
+    position: FloatArray
+    quaternion: FloatArray
+    velocity: FloatArray
+
+    @classmethod
+    def from_vector(cls, x: ArrayLike) -> State:
+        """Split a 13-vector into its named parts (copies)."""
+        arr = as_state(x)
+        return cls(arr[POSITION].copy(), arr[QUATERNION].copy(), arr[VELOCITY].copy())
+
+    def to_vector(self) -> FloatArray:
+        """Stack back into a 13-vector."""
+        return np.concatenate([self.position, self.quaternion, self.velocity])
+
+
+def make_state(
+    position: ArrayLike = (0.0, 0.0, 0.0),
+    quaternion: ArrayLike = (1.0, 0.0, 0.0, 0.0),
+    velocity: ArrayLike = (0.0,) * 6,
+) -> FloatArray:
+    """Build a state vector from position (NED), attitude (w,x,y,z) and body velocity."""
+    return np.concatenate(
+        [
+            np.asarray(position, dtype=float).reshape(3),
+            quat.normalize(quaternion),
+            np.asarray(velocity, dtype=float).reshape(6),
+        ]
+    )
+
+
+def as_state(x: ArrayLike) -> FloatArray:
+    """Validate a 13-element finite state vector and return a float copy."""
+    arr = np.array(x, dtype=float).reshape(-1)
+    if arr.shape != (STATE_SIZE,):
+        raise StateError(f"state must have {STATE_SIZE} elements, got {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise StateError("state contains NaN or inf")
+    return arr
+
+
+def _vector(v: ArrayLike | None, size: int, name: str) -> list[float]:
+    if v is None:
+        return [0.0] * size
+    arr = np.asarray(v, dtype=float).reshape(-1)
+    if arr.shape != (size,):
+        raise StateError(f"{name} must have {size} elements, got {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise StateError(f"{name} contains NaN or inf")
+    return arr.tolist()
+
+
+def kirchhoff_coriolis(mass_matrix: ArrayLike, nu: ArrayLike) -> FloatArray:
+    """Coriolis-centripetal matrix of a symmetric 6x6 mass matrix (Fossen 2021, Thm 3.2)."""
+    m = np.asarray(mass_matrix, dtype=float)
+    nu = np.asarray(nu, dtype=float)
+    h1 = m[:3, :3] @ nu[:3] + m[:3, 3:] @ nu[3:]
+    h2 = m[3:, :3] @ nu[:3] + m[3:, 3:] @ nu[3:]
+    c = np.zeros((6, 6))
+    c[:3, 3:] = -skew(h1)
+    c[3:, :3] = -skew(h1)
+    c[3:, 3:] = -skew(h2)
+    return c
+
+
+def _sparse_rows(matrix: FloatArray) -> tuple[tuple[tuple[int, float], ...], ...]:
+    return tuple(
+        tuple((j, float(matrix[i, j])) for j in range(6) if matrix[i, j] != 0.0) for i in range(6)
+    )
+
+
+class FossenModel:
+    """Pure 6-DOF dynamics of one vehicle: ``derivative`` and RK4 ``step``.
+
+    The model holds only constants derived from the vehicle; it keeps no state,
+    so one instance can serve any number of simulations.
+    """
+
+    def __init__(self, vehicle: Vehicle) -> None:
+        self.vehicle = vehicle
+        self.M = vehicle.M_RB + vehicle.M_A
+        self.M_inv = np.linalg.inv(self.M)
+        self._m_rb = _sparse_rows(vehicle.M_RB)
+        self._m_a = _sparse_rows(vehicle.M_A)
+        self._m_inv = _sparse_rows(np.where(np.abs(self.M_inv) > 1e-15, self.M_inv, 0.0))
+        self._d_lin = vehicle.D_linear.tolist()
+        self._d_quad = vehicle.D_quadratic.tolist()
+        self._weight = float(vehicle.weight)
+        self._buoyancy = float(vehicle.buoyancy)
+        self._r_g = vehicle.r_g.tolist()
+        self._r_b = vehicle.r_b.tolist()
+
+    # ----------------------------------------------------------------- matrices
+    def coriolis_rigid_body(self, nu: ArrayLike) -> FloatArray:
+        """``C_RB(nu)`` (6x6), skew-symmetric."""
+        return kirchhoff_coriolis(self.vehicle.M_RB, nu)
+
+    def coriolis_added_mass(self, nu_r: ArrayLike) -> FloatArray:
+        """``C_A(nu_r)`` (6x6), skew-symmetric."""
+        return kirchhoff_coriolis(self.vehicle.M_A, nu_r)
+
+    def damping_matrix(self, nu_r: ArrayLike) -> FloatArray:
+        """``D(nu_r) = diag(D_linear + D_quadratic |nu_r|)`` (6x6), positive semi-definite."""
+        nu_r = np.asarray(nu_r, dtype=float)
+        return np.diag(self.vehicle.D_linear + self.vehicle.D_quadratic * np.abs(nu_r))
+
+    def restoring_forces(self, q: ArrayLike) -> FloatArray:
+        """``g(q)`` (6,), gravity and buoyancy in body FRD (Fossen 2021, eq. 4.6)."""
+        r_t = quat.rotation_matrix(q).T
+        f_g = r_t @ np.array([0.0, 0.0, self._weight])
+        f_b = -r_t @ np.array([0.0, 0.0, self._buoyancy])
+        return -np.concatenate(
+            [f_g + f_b, np.cross(self.vehicle.r_g, f_g) + np.cross(self.vehicle.r_b, f_b)]
+        )
+
+    def current_in_body(self, q: ArrayLike, current_ned: ArrayLike | None) -> FloatArray:
+        """``nu_c = [R(q)^T v_c, 0, 0, 0]`` for a current ``v_c`` given in NED."""
+        v_c = np.zeros(3) if current_ned is None else np.asarray(current_ned, dtype=float)
+        return np.concatenate([quat.rotation_matrix(q).T @ v_c, np.zeros(3)])
+
+    def kinetic_energy(self, nu: ArrayLike) -> float:
+        """``1/2 nu^T M nu`` (J), conserved without damping, restoring and input."""
+        nu = np.asarray(nu, dtype=float)
+        return 0.5 * float(nu @ self.M @ nu)
+
+    # ------------------------------------------------------------- derivative
+    def derivative_reference(
+        self,
+        x: ArrayLike,
+        tau: ArrayLike,
+        current_ned: ArrayLike | None = None,
+        tau_ext: ArrayLike | None = None,
+    ) -> FloatArray:
+        """``x_dot`` written with the matrices (slow, readable; tests compare with the fast path)."""
+        x = as_state(x)
+        q = x[QUATERNION]
+        nu = x[VELOCITY]
+        r = quat.rotation_matrix(q)
+        nu_c = self.current_in_body(q, current_ned)
+        nu_r = nu - nu_c
+        nu_c_dot = np.concatenate([np.cross(nu_c[:3], nu[3:]), np.zeros(3)])
+        rhs = (
+            np.asarray(_vector(tau, 6, "tau"))
+            + np.asarray(_vector(tau_ext, 6, "tau_ext"))
+            - self.coriolis_rigid_body(nu) @ nu
+            - self.coriolis_added_mass(nu_r) @ nu_r
+            - self.damping_matrix(nu_r) @ nu_r
+            - self.restoring_forces(q)
+            + self.vehicle.M_A @ nu_c_dot
+        )
+        return np.concatenate(
+            [r @ nu[:3], quat.derivative(q, nu[3:]), np.linalg.solve(self.M, rhs)]
+        )
+
+    def derivative(
+        self,
+        x: ArrayLike,
+        tau: ArrayLike,
+        current_ned: ArrayLike | None = None,
+        tau_ext: ArrayLike | None = None,
+    ) -> FloatArray:
+        """State derivative ``x_dot`` (13,) for body wrench ``tau`` (FRD, N and N m).
+
+        Parameters
+        ----------
+        x : state ``[p_ned(3), q_wxyz(4), nu(6)]``.
+        tau : control wrench ``[X Y Z K M N]`` in body FRD.
+        current_ned : irrotational current velocity in NED (m/s), constant over the step.
+        tau_ext : any other external body wrench (tether, disturbances), FRD.
+        """
+        state = as_state(x).tolist()
+        forcing = [a + b for a, b in zip(_vector(tau, 6, "tau"), _vector(tau_ext, 6, "tau_ext"),
+                                         strict=True)]
+        return np.array(self._derivative(state, forcing, _vector(current_ned, 3, "current_ned")))
+
+    def _derivative(self, s: list[float], f: list[float], vc: list[float]) -> list[float]:
+        """Fast scalar ``x_dot``; ``f`` is the total external wrench, ``vc`` the NED current."""
+        qw, qx, qy, qz = s[3], s[4], s[5], s[6]
+        u, v, w, p, q, r = s[7], s[8], s[9], s[10], s[11], s[12]
+        # rotation matrix body -> NED
+        r00 = 1 - 2 * (qy * qy + qz * qz)
+        r01 = 2 * (qx * qy - qz * qw)
+        r02 = 2 * (qx * qz + qy * qw)
+        r10 = 2 * (qx * qy + qz * qw)
+        r11 = 1 - 2 * (qx * qx + qz * qz)
+        r12 = 2 * (qy * qz - qx * qw)
+        r20 = 2 * (qx * qz - qy * qw)
+        r21 = 2 * (qy * qz + qx * qw)
+        r22 = 1 - 2 * (qx * qx + qy * qy)
+        # current in body (R^T v_c) and relative velocity
+        cx, cy, cz = vc
+        ucb = r00 * cx + r10 * cy + r20 * cz
+        vcb = r01 * cx + r11 * cy + r21 * cz
+        wcb = r02 * cx + r12 * cy + r22 * cz
+        nu = (u, v, w, p, q, r)
+        nur = (u - ucb, v - vcb, w - wcb, p, q, r)
+        # Coriolis: C(M, a) a = [w x h1 ; v x h1 + w x h2] with h = M a
+        cor = _coriolis_times(self._m_rb, nu)
+        cor_a = _coriolis_times(self._m_a, nur)
+        # M_A [v_c_b x omega, 0]
+        ncd = (vcb * r - wcb * q, wcb * p - ucb * r, ucb * q - vcb * p, 0.0, 0.0, 0.0)
+        # restoring: R^T e3 = third row of R
+        wgt, buoy = self._weight, self._buoyancy
+        gx, gy, gz = r20, r21, r22
+        fgx, fgy, fgz = wgt * gx, wgt * gy, wgt * gz
+        fbx, fby, fbz = -buoy * gx, -buoy * gy, -buoy * gz
+        rgx, rgy, rgz = self._r_g
+        rbx, rby, rbz = self._r_b
+        g = (
+            -(fgx + fbx),
+            -(fgy + fby),
+            -(fgz + fbz),
+            -((rgy * fgz - rgz * fgy) + (rby * fbz - rbz * fby)),
+            -((rgz * fgx - rgx * fgz) + (rbz * fbx - rbx * fbz)),
+            -((rgx * fgy - rgy * fgx) + (rbx * fby - rby * fbx)),
+        )
+        dl, dq = self._d_lin, self._d_quad
+        rhs = [0.0] * 6
+        for i in range(6):
+            a = nur[i]
+            acc = f[i] - cor[i] - cor_a[i] - (dl[i] + dq[i] * abs(a)) * a - g[i]
+            for j, m in self._m_a[i]:
+                acc += m * ncd[j]
+            rhs[i] = acc
+        nu_dot = [sum(m * rhs[j] for j, m in row) for row in self._m_inv]
+        return [
+            r00 * u + r01 * v + r02 * w,
+            r10 * u + r11 * v + r12 * w,
+            r20 * u + r21 * v + r22 * w,
+            0.5 * (-qx * p - qy * q - qz * r),
+            0.5 * (qw * p - qz * q + qy * r),
+            0.5 * (qz * p + qw * q - qx * r),
+            0.5 * (-qy * p + qx * q + qw * r),
+            *nu_dot,
+        ]
+
+    # -------------------------------------------------------------- integrate
+    def step(
+        self,
+        x: ArrayLike,
+        tau: ArrayLike,
+        dt: float,
+        current_ned: ArrayLike | None = None,
+        tau_ext: ArrayLike | None = None,
+    ) -> FloatArray:
+        """One fixed RK4 step of ``dt`` seconds, input held constant; returns a new state."""
+        if not (dt > 0.0 and math.isfinite(dt)):
+            raise StateError(f"dt must be a positive finite number of seconds, got {dt}")
+        s0 = as_state(x).tolist()
+        f = [a + b for a, b in zip(_vector(tau, 6, "tau"), _vector(tau_ext, 6, "tau_ext"),
+                                   strict=True)]
+        vc = _vector(current_ned, 3, "current_ned")
+        deriv = self._derivative
+        h2 = 0.5 * dt
+        k1 = deriv(s0, f, vc)
+        k2 = deriv([a + h2 * b for a, b in zip(s0, k1, strict=True)], f, vc)
+        k3 = deriv([a + h2 * b for a, b in zip(s0, k2, strict=True)], f, vc)
+        k4 = deriv([a + dt * b for a, b in zip(s0, k3, strict=True)], f, vc)
+        h6 = dt / 6.0
+        s1 = [
+            a + h6 * (b1 + 2.0 * (b2 + b3) + b4)
+            for a, b1, b2, b3, b4 in zip(s0, k1, k2, k3, k4, strict=True)
+        ]
+        norm = math.sqrt(s1[3] * s1[3] + s1[4] * s1[4] + s1[5] * s1[5] + s1[6] * s1[6])
+        s1[3] /= norm
+        s1[4] /= norm
+        s1[5] /= norm
+        s1[6] /= norm
+        return np.array(s1)
+
+    def simulate(
+        self,
+        x0: ArrayLike,
+        tau: ArrayLike,
+        dt: float,
+        steps: int,
+        current_ned: ArrayLike | None = None,
+        tau_ext: ArrayLike | None = None,
+    ) -> FloatArray:
+        """Integrate ``steps`` RK4 steps with a constant input; returns (steps+1, 13) states."""
+        out = np.empty((steps + 1, STATE_SIZE))
+        out[0] = as_state(x0)
+        for k in range(steps):
+            out[k + 1] = self.step(out[k], tau, dt, current_ned, tau_ext)
+        return out
+
+
+def _coriolis_times(rows: tuple[tuple[tuple[int, float], ...], ...], a: tuple) -> tuple:
+    """``C(M, a) a`` for a sparse symmetric ``M`` given row-wise."""
+    h = [sum(m * a[j] for j, m in row) for row in rows]
+    h1x, h1y, h1z, h2x, h2y, h2z = h
+    v1, v2, v3, w1, w2, w3 = a
+    return (
+        w2 * h1z - w3 * h1y,
+        w3 * h1x - w1 * h1z,
+        w1 * h1y - w2 * h1x,
+        (v2 * h1z - v3 * h1y) + (w2 * h2z - w3 * h2y),
+        (v3 * h1x - v1 * h1z) + (w3 * h2x - w1 * h2z),
+        (v1 * h1y - v2 * h1x) + (w1 * h2y - w2 * h2x),
+    )
