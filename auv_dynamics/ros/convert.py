@@ -1,0 +1,388 @@
+"""Every conversion between ROS messages and the math's arrays, in one module.
+
+Topics are REP-103/105: world ``map`` ENU, body ``base_link`` FLU, quaternions
+``(x, y, z, w)``. Arrays are NED / FRD, quaternions ``[w, x, y, z]`` body->NED.
+Functions named ``*_to_msg`` build messages; ``*_from_msg`` read and validate
+them, raising :class:`MessageError` with a reason a diagnostic can show.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import numpy as np
+from builtin_interfaces.msg import Time
+from geometry_msgs.msg import (
+    Point,
+    Pose,
+    PoseStamped,
+    PoseWithCovarianceStamped,
+    Quaternion,
+    Twist,
+    TwistWithCovarianceStamped,
+    Vector3,
+    Vector3Stamped,
+    Wrench,
+    WrenchStamped,
+)
+from nav_msgs.msg import Odometry
+from numpy.typing import ArrayLike, NDArray
+from sensor_msgs.msg import FluidPressure, Imu, JointState
+
+from auv_dynamics import frames
+from auv_dynamics import quaternion as quat
+from auv_dynamics.model import make_state
+
+FloatArray = NDArray[np.float64]
+
+WORLD_FRAME = "map"
+BODY_FRAME = "base_link"
+
+
+class MessageError(ValueError):
+    """A message cannot be used: NaN, wrong frame, non-unit quaternion, unknown name."""
+
+
+# ------------------------------------------------------------------ time
+def stamp_from_nanoseconds(nanoseconds: int) -> Time:
+    """``builtin_interfaces/Time`` of an integer nanosecond count (exact)."""
+    sec, nsec = divmod(int(nanoseconds), 1_000_000_000)
+    return Time(sec=sec, nanosec=nsec)
+
+
+def stamp_to_nanoseconds(stamp: Time) -> int:
+    """Integer nanoseconds of a stamp (exact, usable as a dictionary key)."""
+    return int(stamp.sec) * 1_000_000_000 + int(stamp.nanosec)
+
+
+def stamp_from_seconds(seconds: float) -> Time:
+    """Stamp of a float time in seconds (rounded to the nanosecond)."""
+    return stamp_from_nanoseconds(round(seconds * 1e9))
+
+
+def stamp_to_seconds(stamp: Time) -> float:
+    """Float seconds of a stamp."""
+    return stamp_to_nanoseconds(stamp) * 1e-9
+
+
+# ------------------------------------------------------------- primitives
+def _finite(values: Sequence[float], what: str) -> FloatArray:
+    arr = np.array(values, dtype=float)
+    if not np.all(np.isfinite(arr)):
+        raise MessageError(f"{what} contains NaN or inf")
+    return arr
+
+
+def vector3_to_array(v: Vector3 | Point, what: str = "vector") -> FloatArray:
+    """``[x, y, z]`` of a Vector3 or Point, refusing NaN/inf."""
+    return _finite([v.x, v.y, v.z], what)
+
+
+def array_to_vector3(a: ArrayLike) -> Vector3:
+    """Vector3 of a 3-array."""
+    x, y, z = (float(c) for c in np.asarray(a, dtype=float).reshape(3))
+    return Vector3(x=x, y=y, z=z)
+
+
+def array_to_point(a: ArrayLike) -> Point:
+    """Point of a 3-array."""
+    x, y, z = (float(c) for c in np.asarray(a, dtype=float).reshape(3))
+    return Point(x=x, y=y, z=z)
+
+
+def quaternion_msg_from_ned_frd(q_ned_frd: ArrayLike) -> Quaternion:
+    """ROS Quaternion (ENU/FLU, x y z w) of an internal NED/FRD attitude."""
+    x, y, z, w = frames.internal_to_ros_quaternion(frames.quaternion_ned_frd_to_enu_flu(q_ned_frd))
+    return Quaternion(x=float(x), y=float(y), z=float(z), w=float(w))
+
+
+def quaternion_msg_to_ned_frd(msg: Quaternion, *, tolerance: float = 1e-2,
+                              what: str = "orientation") -> FloatArray:
+    """Internal NED/FRD attitude of a ROS ENU/FLU quaternion.
+
+    A quaternion within ``tolerance`` of unit norm is normalised; one further
+    off (for example the all-zero default) raises :class:`MessageError`.
+    """
+    xyzw = _finite([msg.x, msg.y, msg.z, msg.w], what)
+    try:
+        q_enu_flu = quat.checked_unit(frames.ros_to_internal_quaternion(xyzw), tolerance=tolerance,
+                                      name=what)
+    except quat.QuaternionError as exc:
+        raise MessageError(str(exc)) from exc
+    return frames.quaternion_enu_flu_to_ned_frd(q_enu_flu)
+
+
+def _check_frame(frame_id: str, expected: str | Sequence[str], what: str) -> None:
+    allowed = (expected,) if isinstance(expected, str) else tuple(expected)
+    if frame_id not in allowed:
+        raise MessageError(f"{what} frame_id is '{frame_id}', expected {' or '.join(allowed)}")
+
+
+# ------------------------------------------------------------ pose, twist
+def pose_to_msg(p_ned: ArrayLike, q_ned_frd: ArrayLike) -> Pose:
+    """Pose in ``map`` ENU / ``base_link`` FLU of an NED position and NED/FRD attitude."""
+    return Pose(position=array_to_point(frames.ned_to_enu(p_ned)),
+                orientation=quaternion_msg_from_ned_frd(q_ned_frd))
+
+
+def pose_from_msg(msg: Pose, what: str = "pose") -> tuple[FloatArray, FloatArray]:
+    """``(p_ned, q_ned_frd)`` of a Pose in ``map`` ENU."""
+    p_enu = vector3_to_array(msg.position, f"{what} position")
+    return frames.enu_to_ned(p_enu), quaternion_msg_to_ned_frd(msg.orientation,
+                                                               what=f"{what} orientation")
+
+
+def pose_stamped_from_msg(msg: PoseStamped, what: str = "setpoint"
+                          ) -> tuple[int, FloatArray, FloatArray]:
+    """``(stamp_ns, p_ned, q_ned_frd)`` of a PoseStamped, which must be in ``map``."""
+    _check_frame(msg.header.frame_id, WORLD_FRAME, what)
+    p, q = pose_from_msg(msg.pose, what)
+    return stamp_to_nanoseconds(msg.header.stamp), p, q
+
+
+def twist_to_msg(nu_frd: ArrayLike) -> Twist:
+    """Twist (FLU) of a body velocity ``[u v w p q r]`` in FRD."""
+    flu = frames.twist_frd_to_flu(nu_frd)
+    return Twist(linear=array_to_vector3(flu[:3]), angular=array_to_vector3(flu[3:]))
+
+
+def twist_from_msg(msg: Twist, what: str = "twist") -> FloatArray:
+    """Body velocity ``[u v w p q r]`` FRD of a Twist in FLU."""
+    flu = np.concatenate([vector3_to_array(msg.linear, f"{what} linear"),
+                          vector3_to_array(msg.angular, f"{what} angular")])
+    return frames.twist_flu_to_frd(flu)
+
+
+# ----------------------------------------------------------------- wrench
+def wrench_to_msg(tau_frd: ArrayLike) -> Wrench:
+    """Wrench (FLU) of a body wrench ``[X Y Z K M N]`` FRD."""
+    flu = frames.wrench_frd_to_flu(tau_frd)
+    return Wrench(force=array_to_vector3(flu[:3]), torque=array_to_vector3(flu[3:]))
+
+
+def wrench_stamped_to_msg(stamp: Time, tau_frd: ArrayLike, frame_id: str = BODY_FRAME
+                          ) -> WrenchStamped:
+    """WrenchStamped in ``base_link`` FLU."""
+    msg = WrenchStamped(wrench=wrench_to_msg(tau_frd))
+    msg.header.stamp = stamp
+    msg.header.frame_id = frame_id
+    return msg
+
+
+def wrench_from_msg(msg: Wrench, what: str = "wrench") -> FloatArray:
+    """Body wrench FRD of a Wrench in FLU, refusing NaN/inf."""
+    flu = np.concatenate([vector3_to_array(msg.force, f"{what} force"),
+                          vector3_to_array(msg.torque, f"{what} torque")])
+    return frames.wrench_flu_to_frd(flu)
+
+
+def wrench_stamped_from_msg(msg: WrenchStamped, what: str = "wrench/command"
+                            ) -> tuple[int, FloatArray]:
+    """``(stamp_ns, tau_frd)``; the frame must be ``base_link`` (empty is taken as base_link)."""
+    _check_frame(msg.header.frame_id or BODY_FRAME, BODY_FRAME, what)
+    return stamp_to_nanoseconds(msg.header.stamp), wrench_from_msg(msg.wrench, what)
+
+
+# --------------------------------------------------------------- odometry
+def state_to_odometry(
+    x: ArrayLike,
+    stamp: Time,
+    *,
+    pose_covariance_ned: ArrayLike | None = None,
+    twist_covariance_frd: ArrayLike | None = None,
+    frame_id: str = WORLD_FRAME,
+    child_frame_id: str = BODY_FRAME,
+) -> Odometry:
+    """Odometry (pose in ``map`` ENU, twist in ``base_link`` FLU) of a state vector.
+
+    ``pose_covariance_ned`` is 6x6 over [position NED, rotation about NED axes];
+    ``twist_covariance_frd`` is 6x6 over the FRD body twist. Both are rotated
+    into the message frames.
+    """
+    x = np.asarray(x, dtype=float)
+    msg = Odometry()
+    msg.header.stamp = stamp
+    msg.header.frame_id = frame_id
+    msg.child_frame_id = child_frame_id
+    msg.pose.pose = pose_to_msg(x[0:3], x[3:7])
+    msg.twist.twist = twist_to_msg(x[7:13])
+    if pose_covariance_ned is not None:
+        cov = frames.rotate_covariance(pose_covariance_ned, frames.NED_TO_ENU)
+        msg.pose.covariance = [float(c) for c in cov.reshape(36)]
+    if twist_covariance_frd is not None:
+        cov = frames.rotate_covariance(twist_covariance_frd, frames.FRD_TO_FLU)
+        msg.twist.covariance = [float(c) for c in cov.reshape(36)]
+    return msg
+
+
+def odometry_from_msg(msg: Odometry, what: str = "odometry") -> tuple[int, FloatArray]:
+    """``(stamp_ns, x)`` with ``x = [p_ned, q_ned_frd, nu_frd]`` of an Odometry message."""
+    p, q = pose_from_msg(msg.pose.pose, what)
+    nu = twist_from_msg(msg.twist.twist, what)
+    return stamp_to_nanoseconds(msg.header.stamp), make_state(p, q, nu)
+
+
+def odometry_covariances_from_msg(msg: Odometry) -> tuple[FloatArray, FloatArray]:
+    """``(pose_covariance_ned, twist_covariance_frd)`` (6x6 each) of an Odometry message."""
+    pose = frames.rotate_covariance(np.array(msg.pose.covariance).reshape(6, 6), frames.NED_TO_ENU)
+    twist = frames.rotate_covariance(np.array(msg.twist.covariance).reshape(6, 6),
+                                     frames.FRD_TO_FLU)
+    return pose, twist
+
+
+# ---------------------------------------------------------------- sensors
+def imu_to_msg(
+    stamp: Time,
+    q_ned_frd: ArrayLike | None,
+    gyro_frd: ArrayLike,
+    specific_force_frd: ArrayLike,
+    *,
+    orientation_variance: float = -1.0,
+    gyro_variance: float = 0.0,
+    accel_variance: float = 0.0,
+    frame_id: str = BODY_FRAME,
+) -> Imu:
+    """sensor_msgs/Imu (REP-145): orientation in ENU, rates and specific force in FLU.
+
+    At rest a level IMU reads ``linear_acceleration.z = +9.81`` (specific force
+    includes the reaction to gravity). ``q_ned_frd=None`` (or a negative
+    ``orientation_variance``) marks the orientation as not provided.
+    """
+    msg = Imu()
+    msg.header.stamp = stamp
+    msg.header.frame_id = frame_id
+    if q_ned_frd is None or orientation_variance < 0.0:
+        msg.orientation_covariance[0] = -1.0
+    else:
+        msg.orientation = quaternion_msg_from_ned_frd(q_ned_frd)
+        msg.orientation_covariance = [float(v) for v in np.eye(3).reshape(9) * orientation_variance]
+    msg.angular_velocity = array_to_vector3(frames.frd_to_flu(gyro_frd))
+    msg.angular_velocity_covariance = [float(v) for v in np.eye(3).reshape(9) * gyro_variance]
+    msg.linear_acceleration = array_to_vector3(frames.frd_to_flu(specific_force_frd))
+    msg.linear_acceleration_covariance = [float(v) for v in np.eye(3).reshape(9) * accel_variance]
+    return msg
+
+
+def imu_from_msg(msg: Imu) -> tuple[int, FloatArray | None, FloatArray, FloatArray]:
+    """``(stamp_ns, q_ned_frd or None, gyro_frd, specific_force_frd)`` of an Imu message."""
+    gyro = frames.flu_to_frd(vector3_to_array(msg.angular_velocity, "imu angular_velocity"))
+    accel = frames.flu_to_frd(vector3_to_array(msg.linear_acceleration,
+                                               "imu linear_acceleration"))
+    q = None
+    if msg.orientation_covariance[0] >= 0.0:
+        q = quaternion_msg_to_ned_frd(msg.orientation, what="imu orientation")
+    return stamp_to_nanoseconds(msg.header.stamp), q, gyro, accel
+
+
+def dvl_to_msg(stamp: Time, velocity_frd: ArrayLike, variance: float,
+               frame_id: str = BODY_FRAME) -> TwistWithCovarianceStamped:
+    """DVL body velocity over ground (FLU of ``frame_id``) with its covariance."""
+    msg = TwistWithCovarianceStamped()
+    msg.header.stamp = stamp
+    msg.header.frame_id = frame_id
+    msg.twist.twist.linear = array_to_vector3(frames.frd_to_flu(velocity_frd))
+    cov = np.zeros((6, 6))
+    cov[:3, :3] = np.eye(3) * variance
+    cov[3:, 3:] = np.eye(3) * -1.0  # angular part not measured
+    msg.twist.covariance = [float(c) for c in cov.reshape(36)]
+    return msg
+
+
+def dvl_from_msg(msg: TwistWithCovarianceStamped) -> tuple[int, FloatArray, FloatArray, str]:
+    """``(stamp_ns, velocity_frd, covariance_3x3_frd, frame_id)`` of a DVL message."""
+    v = frames.flu_to_frd(vector3_to_array(msg.twist.twist.linear, "dvl velocity"))
+    cov = np.array(msg.twist.covariance, dtype=float).reshape(6, 6)[:3, :3]
+    return (stamp_to_nanoseconds(msg.header.stamp), v,
+            frames.rotate_covariance(cov, frames.FRD_TO_FLU), msg.header.frame_id)
+
+
+def pressure_to_msg(stamp: Time, pascal: float, variance: float,
+                    frame_id: str = BODY_FRAME) -> FluidPressure:
+    """FluidPressure (absolute, Pa)."""
+    msg = FluidPressure(fluid_pressure=float(pascal), variance=float(variance))
+    msg.header.stamp = stamp
+    msg.header.frame_id = frame_id
+    return msg
+
+
+def pressure_from_msg(msg: FluidPressure) -> tuple[int, float, float]:
+    """``(stamp_ns, pressure_pa, variance_pa2)`` of a FluidPressure message."""
+    value = float(msg.fluid_pressure)
+    if not math.isfinite(value) or value < 0.0:
+        raise MessageError(f"pressure {value} Pa is not a finite, non-negative number")
+    return stamp_to_nanoseconds(msg.header.stamp), value, float(msg.variance)
+
+
+def position_fix_to_msg(stamp: Time, p_ned: ArrayLike, covariance_ned: ArrayLike
+                        ) -> PoseWithCovarianceStamped:
+    """Position fix in ``map`` ENU (orientation unset, its covariance -1)."""
+    msg = PoseWithCovarianceStamped()
+    msg.header.stamp = stamp
+    msg.header.frame_id = WORLD_FRAME
+    msg.pose.pose.position = array_to_point(frames.ned_to_enu(p_ned))
+    msg.pose.pose.orientation.w = 1.0
+    cov = np.zeros((6, 6))
+    cov[:3, :3] = frames.rotate_covariance(covariance_ned, frames.NED_TO_ENU)
+    cov[3:, 3:] = np.eye(3) * -1.0
+    msg.pose.covariance = [float(c) for c in cov.reshape(36)]
+    return msg
+
+
+def position_fix_from_msg(msg: PoseWithCovarianceStamped) -> tuple[int, FloatArray, FloatArray]:
+    """``(stamp_ns, p_ned, covariance_3x3_ned)`` of a position fix in ``map``."""
+    _check_frame(msg.header.frame_id, WORLD_FRAME, "position_fix")
+    p = frames.enu_to_ned(vector3_to_array(msg.pose.pose.position, "position_fix position"))
+    cov = np.array(msg.pose.covariance, dtype=float).reshape(6, 6)[:3, :3]
+    return stamp_to_nanoseconds(msg.header.stamp), p, frames.rotate_covariance(
+        cov, frames.NED_TO_ENU)
+
+
+def current_from_msg(msg: Vector3Stamped) -> tuple[int, FloatArray]:
+    """``(stamp_ns, current_ned)`` of a current in ``map`` ENU (m/s)."""
+    _check_frame(msg.header.frame_id or WORLD_FRAME, WORLD_FRAME, "current")
+    return stamp_to_nanoseconds(msg.header.stamp), frames.enu_to_ned(
+        vector3_to_array(msg.vector, "current"))
+
+
+def current_to_msg(stamp: Time, current_ned: ArrayLike) -> Vector3Stamped:
+    """Vector3Stamped in ``map`` ENU of an NED current (m/s)."""
+    msg = Vector3Stamped(vector=array_to_vector3(frames.ned_to_enu(current_ned)))
+    msg.header.stamp = stamp
+    msg.header.frame_id = WORLD_FRAME
+    return msg
+
+
+# ---------------------------------------------------------------- thrusters
+def thrusts_to_joint_state(stamp: Time, names: Sequence[str], thrusts: ArrayLike) -> JointState:
+    """JointState with ``name`` = thruster names and ``effort`` = thrust (N)."""
+    msg = JointState()
+    msg.header.stamp = stamp
+    msg.name = list(names)
+    msg.effort = [float(t) for t in np.asarray(thrusts, dtype=float).reshape(-1)]
+    return msg
+
+
+def thrusts_from_joint_state(msg: JointState, names: Sequence[str]) -> tuple[int, FloatArray]:
+    """``(stamp_ns, thrusts)`` in the order of ``names`` (the vehicle file's order).
+
+    Names may come in any order; every thruster must be present exactly once,
+    an unknown name or a NaN/inf effort raises :class:`MessageError`.
+    """
+    if len(msg.name) != len(msg.effort):
+        raise MessageError(
+            f"thrusters/command has {len(msg.name)} names but {len(msg.effort)} efforts")
+    index = {n: i for i, n in enumerate(names)}
+    unknown = [n for n in msg.name if n not in index]
+    if unknown:
+        raise MessageError(f"unknown thruster name(s) {unknown}; this vehicle has {list(names)}")
+    if len(set(msg.name)) != len(msg.name):
+        raise MessageError(f"duplicate thruster names in {list(msg.name)}")
+    missing = [n for n in names if n not in set(msg.name)]
+    if missing:
+        raise MessageError(f"thrusters/command lacks thruster(s) {missing}")
+    efforts = _finite(list(msg.effort), "thrusters/command effort")
+    out = np.zeros(len(names))
+    for n, e in zip(msg.name, efforts, strict=True):
+        out[index[n]] = e
+    return stamp_to_nanoseconds(msg.header.stamp), out

@@ -1,0 +1,116 @@
+"""Helpers for tests that start real ROS 2 processes.
+
+Every graph test runs on its own ``ROS_DOMAIN_ID`` (held with a file lock, so
+concurrent test runs on one machine never share a domain), keeps discovery on
+loopback, bounds every wait with a timeout and always stops its processes.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import fcntl
+import os
+import signal
+import subprocess
+import sys
+import time
+from collections.abc import Callable, Iterator, Sequence
+from pathlib import Path
+
+LOCK_DIR = Path("/tmp/auv_stack_ros_domains")
+DOMAIN_RANGE = range(1, 102)
+
+
+@contextlib.contextmanager
+def private_domain() -> Iterator[int]:
+    """Hold an unused ROS_DOMAIN_ID (1-101) for the duration of the block."""
+    LOCK_DIR.mkdir(parents=True, exist_ok=True)
+    start = os.getpid() % len(DOMAIN_RANGE)
+    for offset in range(len(DOMAIN_RANGE)):
+        domain = DOMAIN_RANGE[(start + offset) % len(DOMAIN_RANGE)]
+        handle = open(LOCK_DIR / f"{domain}.lock", "w")  # noqa: SIM115 - held for the block
+        try:
+            fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            handle.close()
+            continue
+        try:
+            yield domain
+        finally:
+            fcntl.flock(handle, fcntl.LOCK_UN)
+            handle.close()
+        return
+    raise RuntimeError("no free ROS_DOMAIN_ID between 1 and 101")
+
+
+def ros_env(domain: int, **extra: str) -> dict[str, str]:
+    """Environment for a child process on ``domain``, discovery on loopback only."""
+    env = dict(os.environ)
+    env.update(
+        ROS_DOMAIN_ID=str(domain),
+        ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST",
+        PYTHONUNBUFFERED="1",
+    )
+    env.pop("ROS_STATIC_PEERS", None)
+    env.update(extra)
+    return env
+
+
+def executable(name: str) -> str:
+    """Path of a console script installed next to the running interpreter."""
+    candidate = Path(sys.executable).parent / name
+    return str(candidate) if candidate.exists() else name
+
+
+class Processes:
+    """Starts child processes in their own process groups and stops them all."""
+
+    def __init__(self, env: dict[str, str], log_dir: Path) -> None:
+        self.env = env
+        self.log_dir = log_dir
+        self.procs: list[tuple[str, subprocess.Popen]] = []
+
+    def start(self, name: str, argv: Sequence[str]) -> subprocess.Popen:
+        """Start ``argv`` with output to ``<log_dir>/<name>.log``."""
+        log = open(self.log_dir / f"{name}.log", "wb")  # noqa: SIM115 - closed by the child's end
+        proc = subprocess.Popen(list(argv), env=self.env, stdout=log, stderr=subprocess.STDOUT,
+                                start_new_session=True)
+        self.procs.append((name, proc))
+        return proc
+
+    def log(self, name: str) -> str:
+        """What a started process has printed so far."""
+        path = self.log_dir / f"{name}.log"
+        return path.read_text(errors="replace") if path.exists() else ""
+
+    def stop(self, proc: subprocess.Popen, timeout: float = 5.0) -> int:
+        """SIGINT, then SIGTERM, then SIGKILL; returns the exit code."""
+        for sig, wait in ((signal.SIGINT, timeout), (signal.SIGTERM, 2.0), (signal.SIGKILL, 2.0)):
+            if proc.poll() is not None:
+                break
+            with contextlib.suppress(ProcessLookupError):
+                os.killpg(proc.pid, sig)
+            try:
+                proc.wait(wait)
+            except subprocess.TimeoutExpired:
+                continue
+        return proc.wait(5.0)
+
+    def stop_all(self) -> None:
+        """Stop every process started here (newest first)."""
+        for _, proc in reversed(self.procs):
+            self.stop(proc)
+
+
+def wait_until(predicate: Callable[[], bool], timeout: float, spin: Callable[[], None] | None = None,
+               what: str = "condition") -> None:
+    """Call ``spin`` until ``predicate()`` holds; ``AssertionError`` after ``timeout`` s."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if spin is not None:
+            spin()
+        else:
+            time.sleep(0.02)
+        if predicate():
+            return
+    raise AssertionError(f"timed out after {timeout:.1f} s waiting for {what}")
