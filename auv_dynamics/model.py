@@ -195,7 +195,7 @@ class FossenModel:
         current_ned: ArrayLike | None = None,
         tau_ext: ArrayLike | None = None,
     ) -> FloatArray:
-        """``x_dot`` written with the matrices (slow, readable; tests compare with the fast path)."""
+        """``x_dot`` written with the matrices (slow, readable; tests check the fast path)."""
         x = as_state(x)
         q = x[QUATERNION]
         nu = x[VELOCITY]

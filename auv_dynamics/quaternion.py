@@ -145,7 +145,7 @@ def to_euler(q: ArrayLike) -> FloatArray:
 
 
 def exp(rotation_vector: ArrayLike) -> FloatArray:
-    """Quaternion of a rotation vector ``phi`` (axis * angle): ``[cos(|phi|/2), sin(|phi|/2) phi/|phi|]``."""
+    """Quaternion ``[cos(a/2), sin(a/2) phi/a]`` of a rotation vector ``phi``, ``a = |phi|``."""
     phi = np.asarray(rotation_vector, dtype=float).reshape(3)
     angle = math.sqrt(float(phi @ phi))
     if angle < 1e-12:

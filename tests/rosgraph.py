@@ -102,8 +102,12 @@ class Processes:
             self.stop(proc)
 
 
-def wait_until(predicate: Callable[[], bool], timeout: float, spin: Callable[[], None] | None = None,
-               what: str = "condition") -> None:
+def wait_until(
+    predicate: Callable[[], bool],
+    timeout: float,
+    spin: Callable[[], None] | None = None,
+    what: str = "condition",
+) -> None:
     """Call ``spin`` until ``predicate()`` holds; ``AssertionError`` after ``timeout`` s."""
     deadline = time.monotonic() + timeout
     while time.monotonic() < deadline:
