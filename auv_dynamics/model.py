@@ -104,14 +104,15 @@ def as_state(x: ArrayLike) -> FloatArray:
 
 
 def _vector(v: ArrayLike | None, size: int, name: str) -> list[float]:
+    """A validated float list; the finiteness check is one sum (NaN/inf propagate into it)."""
     if v is None:
         return [0.0] * size
-    arr = np.asarray(v, dtype=float).reshape(-1)
-    if arr.shape != (size,):
-        raise StateError(f"{name} must have {size} elements, got {arr.shape}")
-    if not np.all(np.isfinite(arr)):
+    values = np.asarray(v, dtype=float).ravel().tolist()
+    if len(values) != size:
+        raise StateError(f"{name} must have {size} elements, got {len(values)}")
+    if not math.isfinite(math.fsum(values)):
         raise StateError(f"{name} contains NaN or inf")
-    return arr.tolist()
+    return values
 
 
 def kirchhoff_coriolis(mass_matrix: ArrayLike, nu: ArrayLike) -> FloatArray:
@@ -286,7 +287,7 @@ class FossenModel:
             for j, m in self._m_a[i]:
                 acc += m * ncd[j]
             rhs[i] = acc
-        nu_dot = [sum(m * rhs[j] for j, m in row) for row in self._m_inv]
+        nu_dot = _matvec(self._m_inv, rhs)
         return [
             r00 * u + r01 * v + r02 * w,
             r10 * u + r11 * v + r12 * w,
@@ -310,7 +311,7 @@ class FossenModel:
         """One fixed RK4 step of ``dt`` seconds, input held constant; returns a new state."""
         if not (dt > 0.0 and math.isfinite(dt)):
             raise StateError(f"dt must be a positive finite number of seconds, got {dt}")
-        s0 = as_state(x).tolist()
+        s0 = _vector(x, STATE_SIZE, "state")
         f = [a + b for a, b in zip(_vector(tau, 6, "tau"), _vector(tau_ext, 6, "tau_ext"),
                                    strict=True)]
         vc = _vector(current_ned, 3, "current_ned")
@@ -349,10 +350,20 @@ class FossenModel:
         return out
 
 
+def _matvec(rows: tuple[tuple[tuple[int, float], ...], ...], a) -> list[float]:
+    """``M a`` for a matrix given as its non-zero entries row by row (plain loops are fastest)."""
+    out = []
+    for row in rows:
+        acc = 0.0
+        for j, m in row:
+            acc += m * a[j]
+        out.append(acc)
+    return out
+
+
 def _coriolis_times(rows: tuple[tuple[tuple[int, float], ...], ...], a: tuple) -> tuple:
     """``C(M, a) a`` for a sparse symmetric ``M`` given row-wise."""
-    h = [sum(m * a[j] for j, m in row) for row in rows]
-    h1x, h1y, h1z, h2x, h2y, h2z = h
+    h1x, h1y, h1z, h2x, h2y, h2z = _matvec(rows, a)
     v1, v2, v3, w1, w2, w3 = a
     return (
         w2 * h1z - w3 * h1y,
