@@ -1,0 +1,136 @@
+"""Message <-> array conversions: round trips and the frame conventions on the wire."""
+
+import math
+
+import numpy as np
+import pytest
+from geometry_msgs.msg import PoseStamped, Vector3Stamped, WrenchStamped
+from numpy.testing import assert_allclose
+from sensor_msgs.msg import JointState
+
+from auv_dynamics import make_state
+from auv_dynamics import quaternion as quat
+from auv_dynamics.ros import convert
+
+RNG = np.random.default_rng(5)
+
+
+def same_attitude(a, b, atol=1e-9):
+    return min(np.linalg.norm(a - b), np.linalg.norm(a + b)) < atol
+
+
+def test_stamps_are_exact_in_nanoseconds():
+    ns = 123_456_789_012_345
+    assert convert.stamp_to_nanoseconds(convert.stamp_from_nanoseconds(ns)) == ns
+    assert convert.stamp_to_seconds(convert.stamp_from_seconds(1.25)) == 1.25
+
+
+def test_odometry_round_trip_and_wire_convention():
+    x = make_state([1.0, 2.0, 5.0], quat.from_euler(0.1, -0.2, 0.3),
+                   [0.5, 0.1, -0.2, 0.01, 0.02, 0.03])
+    msg = convert.state_to_odometry(x, convert.stamp_from_nanoseconds(10))
+    # depth 5 m is z = -5 in map; north is y in ENU
+    assert (msg.pose.pose.position.x, msg.pose.pose.position.y, msg.pose.pose.position.z) == (
+        2.0, 1.0, -5.0)
+    assert msg.twist.twist.linear.y == pytest.approx(-0.1)
+    assert msg.header.frame_id == "map" and msg.child_frame_id == "base_link"
+    stamp, back = convert.odometry_from_msg(msg)
+    assert stamp == 10
+    assert_allclose(back[:3], x[:3])
+    assert same_attitude(back[3:7], x[3:7])
+    assert_allclose(back[7:], x[7:], atol=1e-12)
+
+
+def test_odometry_covariance_round_trip():
+    a = RNG.normal(size=(6, 6))
+    pose_cov = a @ a.T
+    twist_cov = np.diag([1.0, 2, 3, 4, 5, 6])
+    msg = convert.state_to_odometry(make_state(), convert.stamp_from_nanoseconds(0),
+                                    pose_covariance_ned=pose_cov, twist_covariance_frd=twist_cov)
+    p, t = convert.odometry_covariances_from_msg(msg)
+    assert_allclose(p, pose_cov, atol=1e-12)
+    assert_allclose(t, twist_cov, atol=1e-12)
+
+
+def test_wrench_round_trip_and_frame_check():
+    tau = np.array([1.0, 2, 3, 4, 5, 6])
+    msg = convert.wrench_stamped_to_msg(convert.stamp_from_nanoseconds(7), tau)
+    assert msg.wrench.force.y == -2.0 and msg.wrench.torque.z == -6.0
+    stamp, back = convert.wrench_stamped_from_msg(msg)
+    assert stamp == 7
+    assert_allclose(back, tau)
+    msg.header.frame_id = "odom"
+    with pytest.raises(convert.MessageError, match="frame_id is 'odom'"):
+        convert.wrench_stamped_from_msg(msg)
+    nan = WrenchStamped()
+    nan.header.frame_id = "base_link"
+    nan.wrench.force.x = math.nan
+    with pytest.raises(convert.MessageError, match="NaN"):
+        convert.wrench_stamped_from_msg(nan)
+
+
+def test_setpoint_quaternion_handling():
+    msg = PoseStamped()
+    msg.header.frame_id = "map"
+    msg.pose.position.z = -5.0
+    msg.pose.orientation.w = 0.0
+    with pytest.raises(convert.MessageError, match="not a unit quaternion"):
+        convert.pose_stamped_from_msg(msg)  # all-zero quaternion
+    msg.pose.orientation.w = 1.001  # close to unit: normalised
+    _, p, q = convert.pose_stamped_from_msg(msg)
+    assert_allclose(p, [0, 0, 5.0])
+    # ENU identity = facing east = NED yaw +90 deg
+    assert_allclose(quat.to_euler(q), [0, 0, math.pi / 2], atol=1e-12)
+    msg.header.frame_id = "base_link"
+    with pytest.raises(convert.MessageError, match="expected map"):
+        convert.pose_stamped_from_msg(msg)
+
+
+def test_imu_rest_reads_plus_g_up_and_round_trips():
+    q = quat.from_euler(0.0, 0.0, 0.4)
+    f_frd = np.array([0.0, 0.0, -9.81])  # specific force at rest, level
+    msg = convert.imu_to_msg(convert.stamp_from_nanoseconds(5), q, [0.1, 0.2, 0.3], f_frd,
+                             orientation_variance=1e-4)
+    assert msg.linear_acceleration.z == pytest.approx(9.81)  # REP-145
+    stamp, q_back, gyro, accel = convert.imu_from_msg(msg)
+    assert stamp == 5 and same_attitude(q_back, q)
+    assert_allclose(gyro, [0.1, 0.2, 0.3])
+    assert_allclose(accel, f_frd)
+    no_orientation = convert.imu_to_msg(convert.stamp_from_nanoseconds(5), None, [0, 0, 0], f_frd)
+    assert convert.imu_from_msg(no_orientation)[1] is None
+
+
+def test_dvl_pressure_fix_current_round_trips():
+    stamp = convert.stamp_from_nanoseconds(3)
+    _, v, cov, frame = convert.dvl_from_msg(convert.dvl_to_msg(stamp, [0.5, -0.1, 0.2], 1e-4))
+    assert_allclose(v, [0.5, -0.1, 0.2])
+    assert_allclose(cov, np.eye(3) * 1e-4)
+    assert frame == "base_link"
+    assert convert.pressure_from_msg(convert.pressure_to_msg(stamp, 151325.0, 10.0))[1:] == (
+        151325.0, 10.0)
+    cov_ned = np.diag([1.0, 2.0, 3.0])
+    _, p, c = convert.position_fix_from_msg(convert.position_fix_to_msg(stamp, [1, 2, 3], cov_ned))
+    assert_allclose(p, [1, 2, 3])
+    assert_allclose(c, cov_ned)
+    _, current = convert.current_from_msg(convert.current_to_msg(stamp, [0.5, 0.2, 0.0]))
+    assert_allclose(current, [0.5, 0.2, 0.0])
+    wrong = Vector3Stamped()
+    wrong.header.frame_id = "base_link"
+    with pytest.raises(convert.MessageError, match="current"):
+        convert.current_from_msg(wrong)
+
+
+def test_joint_state_thrusts_any_order_and_validation():
+    names = ["t1", "t2", "t3"]
+    msg = JointState(name=["t3", "t1", "t2"], effort=[3.0, 1.0, 2.0])
+    assert_allclose(convert.thrusts_from_joint_state(msg, names)[1], [1.0, 2.0, 3.0])
+    with pytest.raises(convert.MessageError, match=r"unknown thruster name\(s\) \['t9'\]"):
+        convert.thrusts_from_joint_state(JointState(name=["t1", "t2", "t9"], effort=[0, 0, 0]),
+                                         names)
+    with pytest.raises(convert.MessageError, match="NaN"):
+        convert.thrusts_from_joint_state(JointState(name=names, effort=[0.0, math.nan, 0.0]),
+                                         names)
+    with pytest.raises(convert.MessageError, match="lacks"):
+        convert.thrusts_from_joint_state(JointState(name=["t1"], effort=[0.0]), names)
+    with pytest.raises(convert.MessageError, match="2 efforts"):
+        convert.thrusts_from_joint_state(JointState(name=names, effort=[0.0, 1.0]), names)
