@@ -57,3 +57,39 @@ thrusters:
   - {name: t6, position: [0.0355, 0.275, 0.0], direction: [0.0, 0.0, 1.0],
      min_thrust: -80.0, max_thrust: 100.0, time_constant: 0.15, dead_band: 0.0,
      lookup_table: [[-5, -80], [-4, -51.2], [-3, -28.8], [-2, -12.8], [-1, -3.2], [0, 0], [1, 4], [2, 16], [3, 36], [4, 64], [5, 100]]}
+
+# Navigation sensors (auv_dynamics/sensors.py validates this mapping; docs/navigation.md).
+# Not in paper 001 beyond "IMU, DVL and depth sensor" and the 0.3 m depth-sensor
+# installation bias; the values are datasheet classes of sensors an ROV of this size carries.
+sensors:
+  imu:                                # tactical-grade MEMS IMU, Safran/Sensonor STIM300 class, at the CG, axes FRD
+    rate_hz: 100.0                    # Hz, sample rate (the plant's step rate)
+    gyro_noise_density: 4.4e-5        # rad/s/sqrt(Hz), angular random walk 0.15 deg/sqrt(h)
+    gyro_bias_std: 4.8e-6             # rad/s, turn-on bias 1 sigma (1 deg/h)
+    gyro_bias_random_walk: 1.0e-7     # rad/s/sqrt(s), bias instability ~0.5 deg/h over a dive
+    accel_noise_density: 1.2e-3       # m/s^2/sqrt(Hz), velocity random walk 0.07 m/s/sqrt(h)
+    accel_bias_std: 4.9e-3            # m/s^2, turn-on bias 1 sigma (0.5 mg)
+    accel_bias_random_walk: 2.0e-5    # m/s^2/sqrt(s)
+    provide_orientation: true         # publish the AHRS attitude in imu/data (REP-145)
+    orientation_noise_deg: 0.5        # deg per axis, AHRS attitude noise
+  dvl:                                # 600 kHz Teledyne RDI Workhorse Navigator class, bottom track
+    rate_hz: 10.0                     # Hz
+    noise_std: 0.005                  # m/s per axis, single-ping noise
+    scale_factor_std: 0.001           # 1 sigma scale-factor error drawn per run (0.1 %)
+    lever_arm: [-0.3, 0.0, 0.45]      # m, FRD, transducer head from the CG (under the frame, aft)
+    mounting_rpy_deg: [0.0, 0.0, 45.0]  # deg, DVL axes relative to FRD (beam 3 at 45 deg, the usual Janus mounting)
+    min_altitude_m: 0.7               # m, bottom lock lost closer to the seafloor
+    max_altitude_m: 90.0              # m, bottom lock lost higher above the seafloor (600 kHz range)
+    seafloor_depth_m: 50.0            # m, flat seafloor depth of the simulated world
+    frame_id: dvl_link                # frame_id of dvl/twist messages
+  pressure:                           # Keller PA-33X class absolute pressure sensor, 0.01 % FS
+    rate_hz: 20.0                     # Hz
+    noise_std_pa: 30.0                # Pa, about 3 mm of sea water
+    installation_bias_m: 0.3          # m, depth reads this much deeper (paper 001, section 5)
+    bias_calibration_std_m: 0.01      # m, 1 sigma residual of that calibration
+    lever_arm: [0.2, 0.3, -0.4]       # m, FRD, pressure port from the CG
+    atmospheric_pressure_pa: 101325.0 # Pa at the surface
+  position_fix:                       # USBL, Sonardyne Mini-Ranger class (optional, off by default)
+    rate_hz: 0.5                      # Hz
+    horizontal_std_m: 1.0             # m per horizontal axis (about 1 % of a 100 m slant range)
+    vertical_std_m: 0.5               # m

@@ -54,3 +54,38 @@ thrusters:
      min_thrust: -40.2, max_thrust: 51.5, time_constant: 0.1, thrust_coefficient: 51.5, dead_band: 0.2}
   - {name: t8, position: [-0.25, -0.15, 0.15], direction: [-0.5, 0.70710678, -0.5],
      min_thrust: -40.2, max_thrust: 51.5, time_constant: 0.1, thrust_coefficient: 51.5, dead_band: 0.2}
+
+# Navigation sensors (auv_dynamics/sensors.py validates this mapping; docs/navigation.md).
+# Paper 000 does not describe sensors; these are datasheet classes a 18 kg vehicle carries.
+sensors:
+  imu:                                # industrial MEMS IMU, Xsens MTi-300 class, at the CG, axes FRD
+    rate_hz: 100.0                    # Hz, sample rate
+    gyro_noise_density: 1.75e-4       # rad/s/sqrt(Hz) (0.01 deg/s/sqrt(Hz))
+    gyro_bias_std: 2.4e-5             # rad/s, turn-on bias 1 sigma (5 deg/h)
+    gyro_bias_random_walk: 5.0e-7     # rad/s/sqrt(s)
+    accel_noise_density: 6.0e-4       # m/s^2/sqrt(Hz) (60 ug/sqrt(Hz))
+    accel_bias_std: 9.8e-3            # m/s^2, turn-on bias 1 sigma (1 mg)
+    accel_bias_random_walk: 4.0e-5    # m/s^2/sqrt(s)
+    provide_orientation: true         # publish the AHRS attitude in imu/data (REP-145)
+    orientation_noise_deg: 1.0        # deg per axis, AHRS attitude noise
+  dvl:                                # 1 MHz compact DVL, Nortek Nucleus1000 class
+    rate_hz: 10.0                     # Hz
+    noise_std: 0.008                  # m/s per axis, single-ping noise
+    scale_factor_std: 0.003           # 1 sigma scale-factor error drawn per run (0.3 %)
+    lever_arm: [-0.1, 0.0, 0.2]       # m, FRD, transducer from the CG
+    mounting_rpy_deg: [0.0, 0.0, 0.0] # deg, DVL axes aligned with FRD
+    min_altitude_m: 0.3               # m, bottom lock lost closer to the seafloor
+    max_altitude_m: 50.0              # m, bottom lock lost higher above the seafloor
+    seafloor_depth_m: 30.0            # m, flat seafloor depth of the simulated world
+    frame_id: dvl_link                # frame_id of dvl/twist messages
+  pressure:                           # Blue Robotics Bar30 (MS5837-30BA) class
+    rate_hz: 20.0                     # Hz
+    noise_std_pa: 20.0                # Pa, 2 mm of sea water at the highest oversampling
+    installation_bias_m: 0.05         # m, calibrated depth offset of the installation
+    bias_calibration_std_m: 0.01      # m, 1 sigma residual of that calibration
+    lever_arm: [-0.3, 0.0, -0.1]      # m, FRD, pressure port from the CG
+    atmospheric_pressure_pa: 101325.0 # Pa at the surface
+  position_fix:                       # USBL, Blue Robotics/Water Linked Underwater GPS class (optional)
+    rate_hz: 0.5                      # Hz
+    horizontal_std_m: 1.0             # m per horizontal axis
+    vertical_std_m: 0.5               # m
