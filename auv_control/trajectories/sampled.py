@@ -1,0 +1,98 @@
+"""A trajectory rebuilt from published points (the ``reference`` topic's plan)."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from auv_control.reference import ReferenceSample, hold_sample
+from auv_control.trajectories.base import TrajectoryError, check_time
+from auv_dynamics import quaternion as quat
+
+FloatArray = NDArray[np.float64]
+
+
+def slerp(q0: ArrayLike, q1: ArrayLike, fraction: float) -> FloatArray:
+    """Spherical linear interpolation along the shortest arc from ``q0`` to ``q1``."""
+    a = quat.normalize(q0)
+    rel = quat.multiply(quat.conjugate(a), quat.normalize(q1))
+    if rel[0] < 0.0:
+        rel = -rel
+    return quat.normalize(quat.multiply(a, quat.exp(float(fraction) * quat.log(rel))))
+
+
+class SampledTrajectory:
+    """Piecewise interpolation of time-stamped samples.
+
+    Between two samples position, velocity and acceleration are interpolated
+    linearly and the attitude by slerp (shortest arc). Before the first time
+    the first pose is held at rest, after the last (``duration``) the last
+    pose is held at rest; a single sample is a hold.
+
+    Parameters
+    ----------
+    times : (n,) seconds since the plan start, strictly increasing, ``times[0] >= 0``.
+    positions : (n, 3) NED, m.
+    quaternions : (n, 4) ``[w, x, y, z]`` body->NED.
+    velocities, accelerations : (n, 6) body ``[u v w p q r]`` and its derivative (desired FRD).
+    """
+
+    def __init__(self, times: ArrayLike, positions: ArrayLike, quaternions: ArrayLike,
+                 velocities: ArrayLike, accelerations: ArrayLike) -> None:
+        t = np.array(times, dtype=float).reshape(-1)
+        n = t.size
+        if n == 0:
+            raise TrajectoryError("a sampled trajectory needs at least one point")
+        arrays = {}
+        for name, value, width in (("positions", positions, 3), ("quaternions", quaternions, 4),
+                                   ("velocities", velocities, 6),
+                                   ("accelerations", accelerations, 6)):
+            arr = np.array(value, dtype=float)
+            if arr.shape != (n, width):
+                raise TrajectoryError(f"{name} must have shape ({n}, {width}), got {arr.shape}")
+            if not np.all(np.isfinite(arr)):
+                raise TrajectoryError(f"{name} contain NaN or inf")
+            arrays[name] = arr
+        if not np.all(np.isfinite(t)) or t[0] < 0.0 or np.any(np.diff(t) <= 0.0):
+            raise TrajectoryError("times must be finite, >= 0 and strictly increasing")
+        try:
+            q = np.array([quat.normalize(row) for row in arrays["quaternions"]])
+        except quat.QuaternionError as exc:
+            raise TrajectoryError(f"quaternions: {exc}") from exc
+        self.times = t
+        self.positions = arrays["positions"]
+        self.quaternions = q
+        self.velocities = arrays["velocities"]
+        self.accelerations = arrays["accelerations"]
+        self.duration = float(t[-1])
+
+    @classmethod
+    def from_msg(cls, msg: Any) -> SampledTrajectory:
+        """Rebuild from a trajectory_msgs/MultiDOFJointTrajectory (start stamp dropped).
+
+        Uses :func:`auv_dynamics.ros.convert.trajectory_from_msg`, which also
+        returns the plan's start stamp.
+        """
+        from auv_dynamics.ros.convert import trajectory_from_msg
+
+        return trajectory_from_msg(msg)[1]
+
+    def sample(self, t: float) -> ReferenceSample:
+        """Interpolated sample at ``t`` seconds since the plan start."""
+        t = check_time(t)
+        if self.times.size == 1 or t < self.times[0]:
+            return hold_sample(self.positions[0], self.quaternions[0])
+        if t >= self.duration:
+            return hold_sample(self.positions[-1], self.quaternions[-1])
+        k = int(np.searchsorted(self.times, t, side="right")) - 1
+        t0, t1 = self.times[k], self.times[k + 1]
+        f = (t - t0) / (t1 - t0)
+        lerp = lambda a: (1.0 - f) * a[k] + f * a[k + 1]  # noqa: E731
+        return ReferenceSample(
+            position=lerp(self.positions),
+            quaternion=slerp(self.quaternions[k], self.quaternions[k + 1], f),
+            velocity=lerp(self.velocities),
+            acceleration=lerp(self.accelerations),
+        )
