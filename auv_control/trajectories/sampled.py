@@ -96,3 +96,34 @@ class SampledTrajectory:
             velocity=lerp(self.velocities),
             acceleration=lerp(self.accelerations),
         )
+
+
+def sample_times(duration: float, *, dt: float = 0.1, horizon: float | None = None,
+                 max_points: int | None = None) -> FloatArray:
+    """Times at which a plan is published: ``0, dt, 2 dt, ...`` and the end itself.
+
+    The end is ``min(duration, horizon)``; an open-ended plan without a horizon
+    (``hold``) is published as its first point only (the plan then holds it).
+    If more than ``max_points`` points would be needed, ``dt`` is widened to
+    ``end / (max_points - 1)``.
+    """
+    if not (np.isfinite(dt) and dt > 0.0):
+        raise TrajectoryError(f"publish dt must be finite and > 0, got {dt}")
+    end = duration if horizon is None else min(duration, float(horizon))
+    if not np.isfinite(end):
+        return np.array([0.0])
+    if end < 0.0:
+        raise TrajectoryError(f"plan end must be >= 0, got {end}")
+    if end == 0.0:
+        return np.array([0.0])
+    if max_points is not None:
+        if max_points < 2:
+            raise TrajectoryError(f"max_points must be >= 2, got {max_points}")
+        dt = max(dt, end / (max_points - 1))
+    count = int(np.floor(end / dt + 1e-9))
+    times = np.arange(count + 1) * dt
+    if end - times[-1] > 1e-9 * max(1.0, end):
+        times = np.append(times, end)
+    else:
+        times[-1] = end
+    return times
