@@ -1,0 +1,248 @@
+"""Load generator and benchmark of the bag tools.
+
+``python -m auv_bringup_scripts.bench_bags publish ...`` publishes numbered
+messages of several types on ``/load/*`` topics (reliable, best effort and
+latched), waits for subscribers first and for acknowledgement at the end, and
+prints how many it published per topic as JSON: the reference count for the
+recorder tests.
+
+``python -m auv_bringup_scripts.bench_bags bench ...`` measures the recorder's
+throughput (messages/s, MB/s) and CPU use while the generator runs, and the
+timing accuracy of ``auv-replay``; it prints the figures.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+from auv_bringup_scripts.bagio import BagReader
+
+#: Topics of the generator: name -> (type, QoS kind). ``latched`` is published once.
+LOAD_TOPICS = {
+    "/load/odometry": ("nav_msgs/msg/Odometry", "reliable"),
+    "/load/imu": ("sensor_msgs/msg/Imu", "reliable"),
+    "/load/thrusters": ("sensor_msgs/msg/JointState", "reliable"),
+    "/load/wrench": ("geometry_msgs/msg/WrenchStamped", "reliable"),
+    "/load/pressure": ("sensor_msgs/msg/FluidPressure", "best_effort"),
+    "/load/plan": ("std_msgs/msg/String", "latched"),
+}
+
+
+def _qos(kind: str) -> Any:
+    from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+    return QoSProfile(
+        history=HistoryPolicy.KEEP_LAST,
+        depth=1 if kind == "latched" else 100,
+        reliability=(ReliabilityPolicy.BEST_EFFORT if kind == "best_effort"
+                     else ReliabilityPolicy.RELIABLE),
+        durability=(DurabilityPolicy.TRANSIENT_LOCAL if kind == "latched"
+                    else DurabilityPolicy.VOLATILE),
+    )
+
+
+def load_message(msgtype: str, index: int) -> Any:
+    """Message number ``index`` of a generator topic: its stamp is ``index`` ms, fields vary."""
+    from auv_bringup_scripts.record import message_class
+    from auv_dynamics.ros.convert import stamp_from_nanoseconds
+
+    cls = message_class(msgtype)
+    msg = cls()
+    if msgtype == "std_msgs/msg/String":
+        msg.data = f"plan {index}"
+        return msg
+    msg.header.stamp = stamp_from_nanoseconds(index * 1_000_000)
+    msg.header.frame_id = "base_link"
+    if msgtype == "nav_msgs/msg/Odometry":
+        msg.header.frame_id = "map"
+        msg.pose.pose.position.x = float(index)
+        msg.pose.pose.orientation.w = 1.0
+    elif msgtype == "sensor_msgs/msg/Imu":
+        msg.linear_acceleration.z = 9.81
+        msg.angular_velocity.x = index * 1e-3
+    elif msgtype == "sensor_msgs/msg/JointState":
+        msg.name = [f"t{i}" for i in range(8)]
+        msg.effort = [float(index + i) for i in range(8)]
+    elif msgtype == "geometry_msgs/msg/WrenchStamped":
+        msg.wrench.force.x = float(index)
+    elif msgtype == "sensor_msgs/msg/FluidPressure":
+        msg.fluid_pressure = 101325.0 + index
+    return msg
+
+
+def publish(count: int, rate: float, *, wait: float = 10.0, topics: Sequence[str] | None = None
+            ) -> dict[str, int]:
+    """Publish ``count`` messages per topic at ``rate`` Hz; return counts published."""
+    import rclpy
+    from rclpy.node import Node
+
+    names = list(topics) if topics else list(LOAD_TOPICS)
+    rclpy.init()
+    node = Node("load_publisher")
+    from auv_bringup_scripts.record import message_class
+
+    pubs = {n: node.create_publisher(message_class(LOAD_TOPICS[n][0]), n, _qos(LOAD_TOPICS[n][1]))
+            for n in names}
+    published = dict.fromkeys(names, 0)
+    try:
+        for name in names:
+            if LOAD_TOPICS[name][1] == "latched":
+                pubs[name].publish(load_message(LOAD_TOPICS[name][0], 0))
+                published[name] = 1
+        deadline = time.monotonic() + wait
+        while time.monotonic() < deadline and not all(
+                p.get_subscription_count() > 0 for p in pubs.values()):
+            time.sleep(0.02)
+        time.sleep(0.3)  # let the subscribers' side of discovery settle
+        period = 1.0 / rate
+        start = time.monotonic()
+        for i in range(count):
+            for name in names:
+                msgtype, kind = LOAD_TOPICS[name]
+                if kind == "latched":
+                    continue
+                pubs[name].publish(load_message(msgtype, i))
+                published[name] += 1
+            delay = start + (i + 1) * period - time.monotonic()
+            if delay > 0:
+                time.sleep(delay)
+        for name, pub in pubs.items():
+            if LOAD_TOPICS[name][1] != "best_effort":
+                pub.wait_for_all_acked(rclpy.duration.Duration(seconds=5.0))
+    finally:
+        node.destroy_node()
+        rclpy.try_shutdown()
+    return published
+
+
+def _cpu_seconds(pid: int) -> float:
+    """User + system CPU time of a process (from /proc)."""
+    fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
+def _env(domain: int) -> dict[str, str]:
+    env = dict(os.environ)
+    env.update(ROS_DOMAIN_ID=str(domain), ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST",
+               PYTHONUNBUFFERED="1")
+    return env
+
+
+def bench_record(count: int, rate: float, domain: int, workdir: Path) -> dict[str, float]:
+    """Recorder throughput and CPU use while the generator publishes ``count`` x 5 messages."""
+    bag = workdir / "bench_record"
+    env = _env(domain)
+    rec = subprocess.Popen([sys.executable, "-m", "auv_bringup_scripts.record", str(bag),
+                            "--topics", *LOAD_TOPICS], env=env, stdout=subprocess.DEVNULL,
+                           stderr=subprocess.DEVNULL, start_new_session=True)
+    time.sleep(1.5)
+    cpu0, t0 = _cpu_seconds(rec.pid), time.monotonic()
+    gen = subprocess.run([sys.executable, "-m", "auv_bringup_scripts.bench_bags", "publish",
+                          "--count", str(count), "--rate", str(rate)], env=env,
+                         capture_output=True, text=True, timeout=600, check=True)
+    elapsed = time.monotonic() - t0
+    cpu = _cpu_seconds(rec.pid) - cpu0
+    os.killpg(rec.pid, signal.SIGINT)
+    rec.wait(30)
+    published = json.loads(gen.stdout.strip().splitlines()[-1])
+    topics = BagReader(bag).topics()
+    recorded = sum(t.message_count for t in topics.values())
+    size = sum(f.stat().st_size for f in bag.glob("*.mcap"))
+    return {
+        "published": float(sum(published.values())),
+        "recorded": float(recorded),
+        "messages_per_s": recorded / elapsed,
+        "mb_per_s": size / elapsed / 1e6,
+        "recorder_cpu_percent": 100.0 * cpu / elapsed,
+        "cpu_us_per_message": 1e6 * cpu / max(recorded, 1),
+        "bag_mb": size / 1e6,
+    }
+
+
+def bench_replay(bag: Path, domain: int, rate: float = 1.0) -> dict[str, float]:
+    """Replay ``bag``'s ``/load/odometry`` into a subscriber; timing error vs the recording."""
+    import numpy as np
+    import rclpy
+    from rclpy.node import Node
+
+    recorded = np.array([m.log_time_ns for m in BagReader(bag).messages(["/load/odometry"])],
+                        dtype=float)
+    os.environ.update(_env(domain))
+    context = rclpy.Context()
+    rclpy.init(context=context)
+    node = Node("replay_probe", context=context)
+    arrivals: list[int] = []
+    from nav_msgs.msg import Odometry
+
+    from auv_dynamics.ros.qos import COMMAND_QOS
+
+    node.create_subscription(Odometry, "/load/odometry", lambda _m: arrivals.append(
+        time.time_ns()), COMMAND_QOS)
+    executor = rclpy.executors.SingleThreadedExecutor(context=context)
+    executor.add_node(node)
+    play = subprocess.Popen([sys.executable, "-m", "auv_bringup_scripts.replay", str(bag),
+                             "--topics", "/load/odometry", "--rate", str(rate),
+                             "--wait-for-subscribers", "10"], env=_env(domain),
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.monotonic() + 60 + (recorded[-1] - recorded[0]) * 1e-9 / rate
+    while play.poll() is None and time.monotonic() < deadline:
+        executor.spin_once(timeout_sec=0.01)
+    for _ in range(50):
+        executor.spin_once(timeout_sec=0.01)
+    executor.shutdown()
+    node.destroy_node()
+    context.try_shutdown()
+    got = np.array(arrivals, dtype=float)
+    n = min(len(got), len(recorded))
+    expected = (recorded[:n] - recorded[0]) / rate
+    actual = got[:n] - got[0]
+    err = (actual - expected) * 1e-6  # ms
+    err -= np.median(err)
+    return {
+        "replayed": float(len(got)),
+        "recorded": float(len(recorded)),
+        "timing_error_ms_median_abs": float(np.median(np.abs(err))),
+        "timing_error_ms_p95_abs": float(np.percentile(np.abs(err), 95)),
+        "timing_error_ms_max_abs": float(np.max(np.abs(err))),
+        "duration_error_ms": float((actual[-1] - expected[-1]) * 1e-6),
+    }
+
+
+def main(args: Sequence[str] | None = None) -> int:
+    """Entry point: ``publish`` (load generator) or ``bench`` (print figures)."""
+    parser = argparse.ArgumentParser(prog="bench_bags", description=__doc__.split("\n")[0])
+    sub = parser.add_subparsers(dest="mode", required=True)
+    pub = sub.add_parser("publish", help="publish numbered messages on /load/* topics")
+    pub.add_argument("--count", type=int, default=1000)
+    pub.add_argument("--rate", type=float, default=500.0)
+    pub.add_argument("--wait", type=float, default=10.0, help="max wait for subscribers (s)")
+    pub.add_argument("--topics", nargs="+", choices=sorted(LOAD_TOPICS))
+    bench = sub.add_parser("bench", help="measure recorder throughput and replay timing")
+    bench.add_argument("--count", type=int, default=3000)
+    bench.add_argument("--rate", type=float, default=1000.0)
+    bench.add_argument("--domain-id", type=int, default=83)
+    opts = parser.parse_args(args)
+    if opts.mode == "publish":
+        print(json.dumps(publish(opts.count, opts.rate, wait=opts.wait, topics=opts.topics)),
+              flush=True)
+        return 0
+    with tempfile.TemporaryDirectory() as tmp:
+        rec = bench_record(opts.count, opts.rate, opts.domain_id, Path(tmp))
+        print("recorder:", json.dumps({k: round(v, 3) for k, v in rec.items()}), flush=True)
+        rep = bench_replay(Path(tmp) / "bench_record", opts.domain_id)
+        print("replay:", json.dumps({k: round(v, 3) for k, v in rep.items()}), flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
