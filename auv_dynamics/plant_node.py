@@ -1,0 +1,495 @@
+"""ROS 2 node ``plant``: the simulated vehicle, stepped in lockstep with the graph or in real time.
+
+A thin adapter around :class:`auv_dynamics.plant.Plant`: parameters -> plant,
+``thrusters/command`` / ``current`` messages -> arrays -> plant, plant ->
+sensor, ground-truth, thruster-state, tether and ``/clock`` messages.
+
+Clocks (docs/architecture.md, "Event-driven chain and lockstep"):
+
+* ``lockstep``: the plant owns ``/clock``. At step ``k`` it publishes
+  ``/clock = t_k`` (``t_k = k dt_ns`` exactly), the sensors and the ground truth
+  stamped ``t_k``, waits (wall clock, ``step_timeout``) for a
+  ``thrusters/command`` stamped ``t_k`` and integrates to ``t_{k+1}``. A
+  missing command gives a WARN diagnostic naming the first link of the chain
+  without a publisher, and the step goes on with the last command.
+* ``real``: the plant steps at ``rate`` on the wall clock (absolute deadlines,
+  so periods do not drift), stamps with the wall clock and holds the latest
+  command (zero-order hold). It does not publish ``/clock``.
+
+The stepping runs on its own thread; the executor thread only receives
+messages and hands commands over through a condition variable.
+
+With ``nav: ground_truth`` the controller and trajectory nodes subscribe
+``ground_truth/odometry`` by remapping (``-r odometry:=ground_truth/odometry``);
+the plant never publishes on ``odometry`` itself, so a real navigation source
+can never be confused with the simulator's truth.
+"""
+
+from __future__ import annotations
+
+import math
+import threading
+import time
+from collections import deque
+from typing import Any
+
+import numpy as np
+from geometry_msgs.msg import (
+    PoseWithCovarianceStamped,
+    TwistWithCovarianceStamped,
+    Vector3Stamped,
+    WrenchStamped,
+)
+from nav_msgs.msg import Odometry
+from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
+from rclpy.node import Node
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import FluidPressure, Imu, JointState
+
+from auv_dynamics import quaternion as quat
+from auv_dynamics.current import CurrentModel
+from auv_dynamics.model import make_state
+from auv_dynamics.plant import NANOSECONDS_PER_SECOND, Plant
+from auv_dynamics.ros import convert
+from auv_dynamics.ros.diagnostics import Diagnostics, make_status
+from auv_dynamics.ros.node_main import run_node
+from auv_dynamics.ros.qos import COMMAND_QOS, SENSOR_PUBLISHER_QOS
+from auv_dynamics.vehicle import load_vehicle
+
+#: DiagnosticStatus levels as integers (the message field is one byte).
+OK, WARN, ERROR = 0, 1, 2
+CLOCK_MODES = ("lockstep", "real")
+TETHER_MODELS = ("off", "surrogate", "bvp")
+#: Links of the event-driven chain, nearest to the plant first, for naming the missing one
+#: on a timeout (with ``nav: ground_truth`` nothing publishes ``odometry``, so it comes last).
+CHAIN = (("thrusters/command", "allocator"), ("wrench/command", "controller"),
+         ("odometry", "ekf (or navigation)"))
+
+
+class PlantConfigError(ValueError):
+    """A plant parameter is invalid or an optional part it names is not installed."""
+
+
+def _descriptor(description: str, *, low: float | None = None, high: float | None = None,
+                integer: bool = False) -> ParameterDescriptor:
+    d = ParameterDescriptor(description=description, read_only=True)
+    if low is not None and high is not None:
+        if integer:
+            d.integer_range = [IntegerRange(from_value=int(low), to_value=int(high), step=1)]
+        else:
+            d.floating_point_range = [FloatingPointRange(from_value=float(low),
+                                                         to_value=float(high))]
+    return d
+
+
+def _thruster_parts(vehicle, enabled: bool) -> tuple[Any, Any]:
+    try:
+        from auv_thrusters.configuration import configuration_matrix
+    except ImportError as exc:
+        raise PlantConfigError(f"auv_thrusters.configuration is not installed ({exc})") from exc
+    dynamics = None
+    if enabled:
+        try:
+            from auv_thrusters.dynamics import ThrusterDynamics
+        except ImportError as exc:
+            raise PlantConfigError(
+                "parameter thruster_dynamics is true but auv_thrusters.dynamics is not "
+                f"installed ({exc}); set thruster_dynamics:=false for ideal thrusters") from exc
+        dynamics = ThrusterDynamics(vehicle)
+    return configuration_matrix(vehicle), dynamics
+
+
+def _tether(model: str, anchor_ned: list[float], vehicle) -> Any:
+    if model not in TETHER_MODELS:
+        raise PlantConfigError(f"parameter tether_model is '{model}', expected one of "
+                               f"{TETHER_MODELS}")
+    if model == "off":
+        return None
+    try:
+        from auv_tether import TetherModel
+    except ImportError as exc:
+        raise PlantConfigError(f"parameter tether_model is '{model}' but auv_tether.TetherModel "
+                               f"is not available ({exc})") from exc
+    return TetherModel(np.asarray(anchor_ned, dtype=float), model=model,
+                       attachment_body=np.asarray(vehicle.tether_attachment, dtype=float))
+
+
+def _sensors(vehicle, enabled: bool, seed: int, rate: float, rates: dict[str, float],
+             position_fix: bool) -> Any:
+    if not enabled:
+        return None
+    try:
+        from auv_dynamics.sensors import SensorSuite
+    except ImportError as exc:
+        raise PlantConfigError(f"parameter sensors is true but auv_dynamics.sensors is not "
+                               f"available ({exc})") from exc
+    # the IMU samples every step: the EKF emits one odometry per imu/data message
+    return SensorSuite(vehicle, seed=seed, rates={"imu": rate, **rates},
+                       position_fix=position_fix)
+
+
+def _percentiles(values: deque) -> tuple[float, float]:
+    if not values:
+        return math.nan, math.nan
+    arr = np.asarray(values)
+    return float(np.percentile(arr, 50)), float(np.percentile(arr, 99))
+
+
+class PlantNode(Node):
+    """Simulated vehicle publishing sensors, ground truth and ``/clock``."""
+
+    def __init__(self, **kwargs: Any) -> None:
+        super().__init__("plant", **kwargs)
+        p = self._declare_parameters()
+        if p["clock_mode"] not in CLOCK_MODES:
+            raise PlantConfigError(f"parameter clock_mode is '{p['clock_mode']}', expected "
+                                   f"one of {CLOCK_MODES}")
+        self.lockstep = p["clock_mode"] == "lockstep"
+        if self.lockstep and self.get_parameter("use_sim_time").value:
+            raise PlantConfigError("the plant owns /clock in lockstep: use_sim_time must be false")
+        vehicle = load_vehicle(p["vehicle"])
+        configuration, dynamics = _thruster_parts(vehicle, p["thruster_dynamics"])
+        rates = {name: p[f"{name}_rate"] for name in ("dvl", "pressure", "position_fix")
+                 if p[f"{name}_rate"] > 0.0}
+        rpy = np.radians(p["initial_rpy_deg"])
+        x0 = make_state(p["initial_position_ned"], quat.from_euler(*rpy))
+        current = CurrentModel(mean_ned=np.asarray(p["current_ned"], dtype=float),
+                               sigma=p["current_sigma"],
+                               time_constant=p["current_time_constant"],
+                               max_speed=p["current_max_speed"] or math.inf)
+        self.plant = Plant(
+            vehicle, rate_hz=p["rate"], x0=x0, configuration=configuration,
+            thruster_dynamics=dynamics, current=current,
+            tether=_tether(p["tether_model"], p["tether_anchor_ned"], vehicle),
+            sensors=_sensors(vehicle, p["sensors"], p["seed"], p["rate"], rates,
+                             p["position_fix"]),
+            seed=p["seed"])
+        self.names = list(self.plant.thruster_names)
+        self.step_timeout = p["step_timeout"]
+        self.startup_timeout = p["startup_timeout"]
+        self.startup_settle = p["startup_settle"]
+        self.duration_ns = round(p["duration"] * NANOSECONDS_PER_SECOND)
+        self.dvl_frame = getattr(self.plant.sensors, "dvl_frame_id", convert.BODY_FRAME)
+        self.failed = False
+
+        self.diag = Diagnostics(self)
+        self.pub_clock = self.create_publisher(Clock, "/clock", 10) if self.lockstep else None
+        self.pub_imu = self.create_publisher(Imu, "imu/data", SENSOR_PUBLISHER_QOS)
+        self.pub_dvl = self.create_publisher(TwistWithCovarianceStamped, "dvl/twist",
+                                             SENSOR_PUBLISHER_QOS)
+        self.pub_pressure = self.create_publisher(FluidPressure, "pressure", SENSOR_PUBLISHER_QOS)
+        self.pub_fix = self.create_publisher(PoseWithCovarianceStamped, "position_fix",
+                                             SENSOR_PUBLISHER_QOS)
+        self.pub_truth = self.create_publisher(Odometry, "ground_truth/odometry",
+                                               SENSOR_PUBLISHER_QOS)
+        self.pub_thrust = self.create_publisher(JointState, "thrusters/state", COMMAND_QOS)
+        self.pub_tether = (self.create_publisher(WrenchStamped, "tether/wrench", COMMAND_QOS)
+                           if self.plant.tether is not None else None)
+        self.create_subscription(JointState, "thrusters/command", self._on_command, COMMAND_QOS)
+        self.create_subscription(Vector3Stamped, "current", self._on_current, COMMAND_QOS)
+
+        self._cond = threading.Condition()
+        self._latest: tuple[int, np.ndarray] | None = None  # (stamp_ns, thrusts)
+        self._pending_current: np.ndarray | None = None
+        self._published_ns: int | None = None  # wall time the step's sensors went out
+        self._stop = threading.Event()
+        self.stats = {"timeouts": 0, "rejected": 0, "steps": 0}
+        self._latency = deque(maxlen=5000)
+        self._period_error = deque(maxlen=5000)
+        self._wall_start = time.monotonic()
+        self._thread = threading.Thread(target=self._run, name="plant_step", daemon=True)
+        self._thread.start()
+        self.get_logger().info(
+            f"plant: vehicle {vehicle.name}, {p['clock_mode']} at {p['rate']} Hz, "
+            f"seed {p['seed']}, tether {p['tether_model']}, duration {p['duration']} s")
+
+    # ------------------------------------------------------------ parameters
+    def _declare_parameters(self) -> dict[str, Any]:
+        spec: list[tuple[str, Any, ParameterDescriptor]] = [
+            ("vehicle", "auvdh", _descriptor("vehicle name (shipped) or YAML path")),
+            ("rate", 100.0, _descriptor("step rate = control rate, Hz", low=1.0, high=2000.0)),
+            ("clock_mode", "lockstep", _descriptor("lockstep (plant owns /clock) or real")),
+            ("step_timeout", 2.0, _descriptor(
+                "lockstep: wall-clock wait for thrusters/command per step, s", low=0.001,
+                high=3600.0)),
+            ("startup_timeout", 10.0, _descriptor(
+                "wall-clock wait for a thrusters/command publisher before step 0, s (0: none)",
+                low=0.0, high=3600.0)),
+            ("startup_settle", 0.5, _descriptor(
+                "wall-clock pause after that publisher appears, for discovery to settle, s",
+                low=0.0, high=60.0)),
+            ("seed", 0, _descriptor("seed of the sensor noise and current", low=0,
+                                    high=2**31 - 1, integer=True)),
+            ("initial_position_ned", [0.0, 0.0, 0.0], _descriptor(
+                "initial CG position, NED m (depth positive down)")),
+            ("initial_rpy_deg", [0.0, 0.0, 0.0], _descriptor(
+                "initial roll, pitch, yaw (NED/FRD, ZYX), deg")),
+            ("current_ned", [0.0, 0.0, 0.0], _descriptor("mean current, NED m/s")),
+            ("current_sigma", 0.0, _descriptor(
+                "std of the slowly varying (Gauss-Markov) current per axis, m/s", low=0.0,
+                high=10.0)),
+            ("current_time_constant", 300.0, _descriptor(
+                "correlation time of the slowly varying current, s", low=0.01, high=1e6)),
+            ("current_max_speed", 0.0, _descriptor(
+                "bound of the total current speed, m/s (0: none)", low=0.0, high=100.0)),
+            ("tether_model", "off", _descriptor("tether: off, surrogate or bvp")),
+            ("tether_anchor_ned", [0.0, 0.0, 0.0], _descriptor(
+                "tether anchor (surface end), NED m")),
+            ("thruster_dynamics", True, _descriptor(
+                "simulate thruster lag and limits (false: ideal, clipped thrusters)")),
+            ("sensors", True, _descriptor("publish IMU, DVL, pressure (and position fix)")),
+            ("position_fix", False, _descriptor("publish USBL-like position fixes")),
+            ("dvl_rate", 0.0, _descriptor("DVL rate, Hz (0: vehicle file)", low=0.0,
+                                          high=1000.0)),
+            ("pressure_rate", 0.0, _descriptor("pressure rate, Hz (0: vehicle file)", low=0.0,
+                                               high=1000.0)),
+            ("position_fix_rate", 0.0, _descriptor("position fix rate, Hz (0: vehicle file)",
+                                                   low=0.0, high=1000.0)),
+            ("duration", 0.0, _descriptor(
+                "simulated seconds to run, then stop stepping and log 'done' (0: forever)",
+                low=0.0, high=1e9)),
+        ]
+        out = {}
+        for name, default, descriptor in spec:
+            out[name] = self.declare_parameter(name, default, descriptor).value
+        for key in ("initial_position_ned", "initial_rpy_deg", "current_ned",
+                    "tether_anchor_ned"):
+            value = list(out[key])
+            if len(value) != 3 or not all(math.isfinite(v) for v in value):
+                raise PlantConfigError(f"parameter {key} must be 3 finite numbers, got {value}")
+            out[key] = [float(v) for v in value]
+        return out
+
+    # ------------------------------------------------------------ callbacks
+    def _on_command(self, msg: JointState) -> None:
+        try:
+            stamp_ns, thrusts = convert.thrusts_from_joint_state(msg, self.names)
+        except convert.MessageError as exc:
+            self.stats["rejected"] += 1
+            self._report(WARN, f"thrusters/command rejected, previous command held: {exc}",
+                             {"rejected": self.stats["rejected"]})
+            return
+        with self._cond:
+            self._latest = (stamp_ns, thrusts)
+            if self._published_ns is not None and stamp_ns == self._expected_ns:
+                self._latency.append((time.perf_counter_ns() - self._published_ns) * 1e-9)
+            self._cond.notify()
+
+    def _on_current(self, msg: Vector3Stamped) -> None:
+        try:
+            _, current = convert.current_from_msg(msg)
+        except convert.MessageError as exc:
+            self._report(WARN, f"current rejected: {exc}")
+            return
+        with self._cond:
+            self._pending_current = current
+        self.get_logger().info(f"current set to {current.round(3).tolist()} m/s NED")
+
+    # ------------------------------------------------------------ stepping
+    _expected_ns = -1
+
+    def _run(self) -> None:
+        try:
+            self._wait_for_graph()
+            if self.lockstep:
+                self._run_lockstep()
+            else:
+                self._run_real()
+        except Exception as exc:  # noqa: BLE001 - a failed step must be reported, not hidden
+            if self._stop.is_set():
+                return
+            self.failed = True
+            self.get_logger().error(f"plant stopped: {type(exc).__name__}: {exc}")
+            self._report(ERROR, f"plant stopped: {exc}")
+            self.context.try_shutdown()
+
+    def _wait_for_graph(self) -> None:
+        deadline = time.monotonic() + self.startup_timeout
+        while (self.startup_timeout > 0.0 and not self._stop.is_set()
+               and self.count_publishers("thrusters/command") == 0):
+            if time.monotonic() > deadline:
+                self.get_logger().warning(
+                    f"no publisher on thrusters/command after {self.startup_timeout} s; "
+                    "stepping anyway")
+                return
+            time.sleep(0.05)
+        if self.startup_timeout > 0.0:
+            self._stop.wait(self.startup_settle)
+
+    def _apply_pending(self) -> None:
+        with self._cond:
+            current, self._pending_current = self._pending_current, None
+        if current is not None:
+            self.plant.set_current_mean(current)
+
+    def _run_lockstep(self) -> None:
+        plant = self.plant
+        timeout = self.step_timeout
+        last_report = time.monotonic()
+        while not self._stop.is_set():
+            t_ns = plant.time_ns
+            stamp = convert.stamp_from_nanoseconds(t_ns)
+            self.pub_clock.publish(Clock(clock=stamp))
+            if self.duration_ns and t_ns >= self.duration_ns:
+                self._done()
+                return
+            self._apply_pending()
+            with self._cond:
+                self._expected_ns = t_ns
+                self._published_ns = time.perf_counter_ns()
+            self._publish_step(stamp)
+            with self._cond:
+                got = self._cond.wait_for(lambda t=t_ns: self._arrived(t), timeout)
+                latest = self._latest
+            if self._stop.is_set():
+                return
+            if got and latest is not None:
+                plant.set_command(latest[1])
+            else:
+                self._report_timeout(t_ns, latest)
+            plant.advance()
+            self.stats["steps"] += 1
+            now = time.monotonic()
+            if now - last_report > 1.0:
+                last_report = now
+                self._report_status()
+
+    def _arrived(self, t_ns: int) -> bool:
+        return self._stop.is_set() or (self._latest is not None and self._latest[0] == t_ns)
+
+    def _run_real(self) -> None:
+        plant = self.plant
+        period_ns = plant.dt_ns
+        start = time.perf_counter_ns()
+        last_step = None
+        last_report = time.monotonic()
+        k = 0
+        while not self._stop.is_set():
+            if self.duration_ns and plant.time_ns >= self.duration_ns:
+                self._done()
+                return
+            target = start + k * period_ns
+            delay = target - time.perf_counter_ns()
+            if delay > 0:
+                self._stop.wait(delay * 1e-9)
+            now = time.perf_counter_ns()
+            if last_step is not None:
+                self._period_error.append(abs((now - last_step) - period_ns) * 1e-9)
+            last_step = now
+            self._apply_pending()
+            with self._cond:
+                latest = self._latest
+            if latest is not None:
+                plant.set_command(latest[1])
+            stamp = self.get_clock().now().to_msg()
+            with self._cond:
+                self._expected_ns = convert.stamp_to_nanoseconds(stamp)
+                self._published_ns = time.perf_counter_ns()
+            self._publish_step(stamp)
+            plant.advance()
+            self.stats["steps"] += 1
+            k += 1
+            if k * period_ns < time.perf_counter_ns() - start - 5 * period_ns:
+                k = (time.perf_counter_ns() - start) // period_ns + 1  # overrun: skip, not burst
+            if time.monotonic() - last_report > 1.0:
+                last_report = time.monotonic()
+                self._report_status()
+
+    def _publish_step(self, stamp) -> None:
+        plant = self.plant
+        x = plant.state
+        measurements = plant.measure()
+        imu = None
+        for m in measurements:
+            kind = type(m).__name__
+            if kind == "ImuMeasurement":
+                imu = m
+            elif kind == "DvlMeasurement":
+                if m.valid:
+                    self.pub_dvl.publish(convert.dvl_to_msg(stamp, m.velocity_frd, m.variance,
+                                                            self.dvl_frame))
+            elif kind == "PressureMeasurement":
+                self.pub_pressure.publish(convert.pressure_to_msg(stamp, m.pressure_pa,
+                                                                  m.variance))
+            elif kind == "PositionFixMeasurement":
+                self.pub_fix.publish(convert.position_fix_to_msg(stamp, m.p_ned,
+                                                                 m.covariance_ned))
+            else:
+                raise PlantConfigError(f"unknown measurement type {kind}")
+        self.pub_truth.publish(convert.state_to_odometry(x, stamp))
+        self.pub_thrust.publish(convert.thrusts_to_joint_state(stamp, self.names,
+                                                               plant.thrust_actual))
+        if self.pub_tether is not None:
+            self.pub_tether.publish(convert.wrench_stamped_to_msg(stamp, plant.tether_wrench))
+        if imu is not None:  # last: the IMU triggers the EKF's odometry
+            self.pub_imu.publish(convert.imu_to_msg(
+                stamp, imu.q_ned_frd, imu.gyro_frd, imu.specific_force_frd,
+                orientation_variance=imu.orientation_variance,
+                gyro_variance=imu.gyro_variance, accel_variance=imu.accel_variance))
+
+    def _report_timeout(self, t_ns: int, latest: tuple[int, np.ndarray] | None) -> None:
+        self.stats["timeouts"] += 1
+        missing = next((f"{node} (no publisher on {topic})" for topic, node in CHAIN
+                        if self.count_publishers(topic) == 0), None)
+        last = "none" if latest is None else f"{latest[0] * 1e-9:.3f} s"
+        link = missing or "a node of the chain (all links have publishers)"
+        self._report(
+            WARN,
+            f"no thrusters/command stamped {t_ns * 1e-9:.3f} s within {self.step_timeout} s; "
+            f"missing link: {link}; stepping with the last command (stamped {last})",
+            {"timeouts": self.stats["timeouts"], "step": self.plant.step_index})
+
+    def _report_status(self) -> None:
+        lat50, lat99 = _percentiles(self._latency)
+        jit50, jit99 = _percentiles(self._period_error)
+        wall = time.monotonic() - self._wall_start
+        self._report(OK, "stepping", {
+            "sim_time_s": f"{self.plant.time:.3f}", "steps": self.stats["steps"],
+            "real_time_factor": f"{self.plant.time / wall:.2f}" if wall > 0 else "nan",
+            "timeouts": self.stats["timeouts"], "rejected_commands": self.stats["rejected"],
+            "latency_p50_ms": f"{lat50 * 1e3:.3f}", "latency_p99_ms": f"{lat99 * 1e3:.3f}",
+            "period_jitter_p50_ms": f"{jit50 * 1e3:.3f}",
+            "period_jitter_p99_ms": f"{jit99 * 1e3:.3f}"})
+
+    def _done(self) -> None:
+        self._report_status()
+        self.get_logger().info(f"done: {self.plant.time:.3f} s simulated in "
+                               f"{self.stats['steps']} steps, {self.stats['timeouts']} timeouts")
+
+    def _report(self, level: int, message: str, values: dict[str, Any] | None = None) -> None:
+        """Publish one diagnostic status of this node and log warnings and errors."""
+        status = make_status(f"{self.get_namespace().rstrip('/')}/{self.get_name()}", 0,
+                             message, values)
+        status.level = bytes([level])
+        self.diag.publish(status)
+        if level == WARN:
+            self.get_logger().warning(message)
+        elif level == ERROR:
+            self.get_logger().error(message)
+
+    def destroy_node(self) -> None:
+        """Stop the stepping thread, then destroy the node."""
+        self._stop.set()
+        with self._cond:
+            self._cond.notify_all()
+        if self._thread.is_alive():
+            self._thread.join(timeout=5.0)
+        super().destroy_node()
+
+
+def main(args: list[str] | None = None) -> int:
+    """Console script ``auv-plant``."""
+    holder: dict[str, PlantNode] = {}
+
+    def factory() -> PlantNode:
+        holder["node"] = PlantNode()
+        return holder["node"]
+
+    code = run_node(factory, args)
+    if code == 0 and "node" in holder and holder["node"].failed:
+        code = 1
+    return code
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
