@@ -1,0 +1,198 @@
+"""ROS 2 node ``trajectory``: publishes the plan on ``reference`` and re-plans on commands.
+
+A thin adapter around :mod:`auv_control.trajectories`:
+
+* at start, the scenario named by the parameter ``scenario`` (default
+  ``hold``) is built for ``vehicle`` from ``initial_position_ned`` /
+  ``initial_yaw_deg`` and ``scenario_params`` (a YAML mapping, e.g.
+  ``"{depth: 5.0, yaw_deg: 45.0}"``), and published, latched, on
+  ``reference`` (trajectory_msgs/MultiDOFJointTrajectory: stamp = plan start
+  on the node clock, sim-time aware; ``map`` ENU poses, ``base_link`` FLU
+  twists and accelerations, one point every ``publish_dt`` s and the end);
+* a ``setpoint`` (geometry_msgs/PoseStamped in ``map``) re-plans a minimum-jerk
+  ``goto`` from the current reference sample (at the node clock time) to it;
+* a ``waypoints`` path (nav_msgs/Path in ``map``, at least 2 poses) re-plans a
+  chain of such moves from the current reference sample through its poses.
+
+Bad commands (NaN/inf, a quaternion off unit norm by more than 1e-2 or all
+zero, a depth above the surface or below the vehicle's ``max_depth``, a frame
+other than ``map``, an empty or one-pose path) are refused with a WARN on
+``/diagnostics``; the current plan goes on.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+from geometry_msgs.msg import PoseStamped
+from nav_msgs.msg import Path
+from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
+from rclpy.node import Node
+from trajectory_msgs.msg import MultiDOFJointTrajectory
+
+from auv_control.reference import Trajectory
+from auv_control.trajectories import (
+    Pose,
+    TrajectoryError,
+    goto,
+    make_trajectory,
+    scenario_names,
+    waypoints,
+)
+from auv_control.trajectory_msgs import (
+    CommandError,
+    check_depth,
+    check_path_length,
+    parse_scenario_params,
+)
+from auv_dynamics.ros import convert
+from auv_dynamics.ros.diagnostics import Diagnostics
+from auv_dynamics.ros.node_main import run_node
+from auv_dynamics.ros.qos import COMMAND_QOS, LATCHED_QOS
+from auv_dynamics.vehicle import load_vehicle
+
+#: DiagnosticStatus levels as integers (``diagnostics.OK`` etc. are bytes, which
+#: ``make_status`` cannot take).
+OK, WARN = 0, 1
+#: Errors a bad command can raise on its way to a plan.
+COMMAND_ERRORS = (convert.MessageError, CommandError, TrajectoryError, ValueError)
+
+
+def _descriptor(description: str, *, low: float | None = None, high: float | None = None,
+                integer: bool = False) -> ParameterDescriptor:
+    d = ParameterDescriptor(description=description, read_only=True)
+    if low is not None and high is not None:
+        if integer:
+            d.integer_range = [IntegerRange(from_value=int(low), to_value=int(high), step=1)]
+        else:
+            d.floating_point_range = [FloatingPointRange(from_value=float(low),
+                                                         to_value=float(high))]
+    return d
+
+
+class TrajectoryNode(Node):
+    """Publishes the reference plan and re-plans it from ``setpoint`` and ``waypoints``."""
+
+    def __init__(self, **kwargs: Any) -> None:
+        kwargs.setdefault("namespace", "auv")
+        super().__init__("trajectory", **kwargs)
+        p = self._declare_parameters()
+        self.vehicle = load_vehicle(p["vehicle"])
+        self.publish_dt = p["publish_dt"]
+        self.max_points = p["max_points"]
+        self.rejected = 0
+        self.plans = 0
+        self.diag = Diagnostics(self)
+        self.pub_reference = self.create_publisher(MultiDOFJointTrajectory, "reference",
+                                                   LATCHED_QOS)
+        params = parse_scenario_params(p["scenario_params"])
+        trajectory = make_trajectory(p["scenario"], self.vehicle,
+                                     initial_position_ned=list(p["initial_position_ned"]),
+                                     initial_yaw_deg=p["initial_yaw_deg"], **params)
+        self.plan_start_ns = 0
+        self.plan: Trajectory = trajectory
+        self.plan_label = p["scenario"]
+        self._publish_plan(trajectory, p["scenario"])
+        self.create_subscription(PoseStamped, "setpoint", self._on_setpoint, COMMAND_QOS)
+        self.create_subscription(Path, "waypoints", self._on_waypoints, COMMAND_QOS)
+        self.create_timer(p["diagnostics_period"], self._report)
+
+    def _declare_parameters(self) -> dict[str, Any]:
+        specs: list[tuple[str, Any, ParameterDescriptor]] = [
+            ("vehicle", "vectored8", _descriptor("shipped vehicle name or YAML path")),
+            ("scenario", "hold", _descriptor(f"scenario: one of {', '.join(scenario_names())}")),
+            ("scenario_params", "", _descriptor(
+                "scenario parameters as a YAML mapping, e.g. '{depth: 5.0}' (empty: defaults)")),
+            ("initial_position_ned", [0.0, 0.0, 0.0],
+             _descriptor("start position of the plan, NED [m]")),
+            ("initial_yaw_deg", 0.0, _descriptor("start heading of the plan [deg]",
+                                                 low=-360.0, high=360.0)),
+            ("publish_dt", 0.1, _descriptor("spacing of the published points [s]",
+                                            low=0.001, high=10.0)),
+            ("max_points", 20000, _descriptor(
+                "most points per plan; publish_dt is widened to fit", low=2, high=1_000_000,
+                integer=True)),
+            ("diagnostics_period", 1.0, _descriptor("period of the status on /diagnostics [s]",
+                                                    low=0.01, high=60.0)),
+        ]
+        return {name: self.declare_parameter(name, default, desc).value
+                for name, default, desc in specs}
+
+    # ------------------------------------------------------------ planning
+    def _now_ns(self) -> int:
+        return self.get_clock().now().nanoseconds
+
+    def _publish_plan(self, trajectory: Trajectory, label: str) -> None:
+        start_ns = self._now_ns()
+        msg = convert.trajectory_to_msg(trajectory, convert.stamp_from_nanoseconds(start_ns),
+                                        dt=self.publish_dt, max_points=self.max_points)
+        self.plan, self.plan_start_ns, self.plan_label = trajectory, start_ns, label
+        self.plans += 1
+        self.pub_reference.publish(msg)
+        self.diag.report(OK, f"published {label} plan", self._values(points=len(msg.points)))
+
+    def _current_pose(self) -> Pose:
+        t = max(0.0, (self._now_ns() - self.plan_start_ns) * 1e-9)
+        s = self.plan.sample(t)
+        return Pose(s.position, s.quaternion)
+
+    def _reject(self, topic: str, reason: str, level: int = WARN) -> None:
+        self.rejected += 1
+        self.diag.report(level, f"{topic} rejected: {reason}; the current plan goes on",
+                         self._values(topic=topic, reason=reason))
+
+    def _values(self, **extra: Any) -> dict[str, Any]:
+        duration = self.plan.duration
+        return {"scenario": self.plan_label,
+                "plan_duration_s": "inf" if math.isinf(duration) else f"{duration:.3f}",
+                "plan_start_s": f"{self.plan_start_ns * 1e-9:.3f}",
+                "plans": self.plans, "rejected": self.rejected, **extra}
+
+    # ------------------------------------------------------------ commands
+    def _on_setpoint(self, msg: PoseStamped) -> None:
+        try:
+            _, position, quaternion = convert.pose_stamped_from_msg(msg, "setpoint")
+            check_depth(position, self.vehicle.limits, what="setpoint")
+            trajectory = goto(self._current_pose(), Pose(position, quaternion), self.vehicle)
+        except COMMAND_ERRORS as exc:
+            self._reject("setpoint", str(exc))
+            return
+        self._publish_plan(trajectory, "setpoint goto")
+
+    def _on_waypoints(self, msg: Path) -> None:
+        try:
+            poses = self._path_poses(msg)
+            trajectory = waypoints([self._current_pose(), *poses], self.vehicle)
+        except COMMAND_ERRORS as exc:
+            self._reject("waypoints", str(exc))
+            return
+        self._publish_plan(trajectory, f"waypoints ({len(poses)} poses)")
+
+    def _path_poses(self, msg: Path) -> list[Pose]:
+        if msg.header.frame_id != convert.WORLD_FRAME:
+            raise CommandError(f"waypoints frame_id is '{msg.header.frame_id}', expected "
+                               f"{convert.WORLD_FRAME}")
+        check_path_length(len(msg.poses))
+        poses = []
+        for k, stamped in enumerate(msg.poses):
+            what = f"waypoints pose {k}"
+            if stamped.header.frame_id not in ("", convert.WORLD_FRAME):
+                raise CommandError(f"{what} frame_id is '{stamped.header.frame_id}', expected "
+                                   f"{convert.WORLD_FRAME} (or empty)")
+            position, quaternion = convert.pose_from_msg(stamped.pose, what)
+            check_depth(position, self.vehicle.limits, what=what)
+            poses.append(Pose(position, quaternion))
+        return poses
+
+    def _report(self) -> None:
+        t = (self._now_ns() - self.plan_start_ns) * 1e-9
+        state = "done" if t >= self.plan.duration else "running"
+        self.diag.report(OK, f"{self.plan_label} plan {state}",
+                         self._values(plan_time_s=f"{t:.3f}"))
+
+
+def main(args: list[str] | None = None) -> int:
+    """Console script ``auv-trajectory``."""
+    return run_node(TrajectoryNode, args)
+
