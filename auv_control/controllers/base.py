@@ -1,0 +1,368 @@
+"""What every controller shares: the interface, model terms, error kinematics, gains.
+
+A controller maps the measured state ``x = [p_ned(3), q_wxyz(4), nu(6)]`` and a
+:class:`~auv_control.reference.ReferenceSample` to a body FRD wrench ``tau``
+(6,). The model-based ones invert the Fossen model (paper 000 eq. 5, paper 001
+eq. 1)::
+
+    tau = M nu_dot_des + C(nu) nu + D(nu) nu + g(q)
+
+with ``M``, ``C = C_RB + C_A``, ``D`` and ``g`` taken from the same
+:class:`~auv_dynamics.FossenModel` as the plant (its matrix methods), each
+optionally scaled by a model-mismatch factor so robustness can be tested.
+"""
+
+from __future__ import annotations
+
+import abc
+import math
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+from numpy.typing import ArrayLike, NDArray
+
+from auv_control.reference import ReferenceSample
+from auv_dynamics import quaternion as quat
+from auv_dynamics.model import FossenModel, as_state
+from auv_dynamics.vehicle import Vehicle
+
+FloatArray = NDArray[np.float64]
+
+GAINS_DIR = Path(__file__).resolve().parent.parent / "gains"
+
+#: Model terms a mismatch factor may scale.
+MISMATCH_KEYS = ("M", "C", "D", "g")
+
+
+class ControllerError(ValueError):
+    """A controller cannot be built or fed: unknown name, bad gain, bad state."""
+
+
+class GainsError(ControllerError):
+    """A gains file or override is missing, unknown or of the wrong shape (names both)."""
+
+
+# ------------------------------------------------------------------ helpers
+def sig(x: FloatArray, exponent: FloatArray | float) -> FloatArray:
+    """``sig(x)^a = |x|^a sign(x)`` element-wise (paper 000, after eq. 15)."""
+    return np.abs(x) ** exponent * np.sign(x)
+
+
+def wrap_angle(a: FloatArray | float) -> FloatArray:
+    """Angle(s) wrapped to ``[-pi, pi)``."""
+    return (np.asarray(a, dtype=float) + math.pi) % (2.0 * math.pi) - math.pi
+
+
+def cross(a: FloatArray, b: FloatArray) -> FloatArray:
+    """``a x b`` of two 3-vectors (cheaper than ``np.cross`` for single vectors)."""
+    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
+                     a[0] * b[1] - a[1] * b[0]])
+
+
+def skew(v: FloatArray) -> FloatArray:
+    """``S(v)`` with ``S(v) a = v x a``."""
+    return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
+
+
+# ---------------------------------------------------------------- model terms
+class ModelTerms:
+    """``M``, ``C(nu)``, ``D(nu)``, ``g(q)`` of a vehicle, optionally mis-scaled.
+
+    Parameters
+    ----------
+    vehicle : the vehicle whose file the plant also reads.
+    model_mismatch : factors on the terms the controller believes, e.g.
+        ``{"M": 1.2, "D": 0.8}`` (a controller with 20 % too much inertia and 20 %
+        too little damping). Keys: ``M``, ``C``, ``D``, ``g``; default 1.
+    """
+
+    def __init__(self, vehicle: Vehicle, model_mismatch: Mapping[str, float] | None = None):
+        factors = dict(model_mismatch or {})
+        unknown = sorted(set(factors) - set(MISMATCH_KEYS))
+        if unknown:
+            raise ControllerError(
+                f"model_mismatch: unknown term(s) {unknown}; allowed {list(MISMATCH_KEYS)}")
+        for key, value in factors.items():
+            if not (isinstance(value, int | float) and math.isfinite(value) and value > 0.0):
+                raise ControllerError(f"model_mismatch['{key}'] must be a positive number, "
+                                      f"got {value!r}")
+        self.factors = {k: float(factors.get(k, 1.0)) for k in MISMATCH_KEYS}
+        self.model = FossenModel(vehicle)
+        self.M = self.factors["M"] * self.model.M
+        # g(q) is linear in z = R(q)^T e_3 (the NED down axis in body): g = G z. G is
+        # identified once from the model's own restoring_forces at three attitudes.
+        attitudes = [quat.IDENTITY, quat.from_euler(0.5, 0.0, 0.0),
+                     quat.from_euler(0.0, 0.5, 0.0)]
+        z = np.column_stack([quat.rotation_matrix(a)[2] for a in attitudes])
+        g = np.column_stack([self.model.restoring_forces(a) for a in attitudes])
+        self._g_matrix = self.factors["g"] * g @ np.linalg.inv(z)
+
+    def bias(self, q: FloatArray, nu: FloatArray) -> FloatArray:
+        """``C(nu) nu + D(nu) nu + g(q)`` with the mismatch factors applied."""
+        c = self.model.coriolis_rigid_body(nu) + self.model.coriolis_added_mass(nu)
+        d = self.model.damping_matrix(nu)
+        return (self.factors["C"] * (c @ nu) + self.factors["D"] * (d @ nu)
+                + self.restoring(q))
+
+    def restoring(self, q: FloatArray) -> FloatArray:
+        """``g(q)`` with its mismatch factor."""
+        w, x, y, z = q
+        down = np.array([2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)])
+        return self._g_matrix @ down
+
+    def inverse_dynamics(self, q: FloatArray, nu: FloatArray, nu_dot: FloatArray) -> FloatArray:
+        """``tau = M nu_dot + C(nu) nu + D(nu) nu + g(q)``."""
+        return self.M @ nu_dot + self.bias(q, nu)
+
+
+# ------------------------------------------------------------ error kinematics
+class QuaternionError:
+    """Tracking error of paper 000 (text after eq. 13) and its kinematics.
+
+    ``e = [p - p_d ; 2 ln(q_d* (x) q)]`` with the shortest-path sign of ``q_e``;
+    ``e_dot = [R v - R_d v_d ; omega_e]`` with ``omega_e = omega - R_e^T omega_d``
+    and ``R_e = R(q_e)``. The position part is exact in NED. For the attitude the
+    rate of the rotation vector is ``J_r^-1(e) omega_e``, equal to ``omega_e`` to
+    first order; ``omega_e`` is used as ``e_dot`` (the usual choice in quaternion
+    sliding-mode control), which keeps the mapping to ``omega_dot`` exact:
+    ``omega_dot = omega_e_dot - omega_e x (R_e^T omega_d) + R_e^T omega_d_dot``.
+    """
+
+    __slots__ = ("e", "e_dot", "_r", "_omega", "_v", "_a_d_ned", "_wd_body", "_wd_dot_body",
+                 "_omega_e")
+
+    def __init__(self, x: FloatArray, ref: ReferenceSample) -> None:
+        p, q, nu = x[0:3], x[3:7], x[7:13]
+        r = quat.rotation_matrix(q)
+        r_d = quat.rotation_matrix(ref.quaternion)
+        v, omega = nu[:3], nu[3:]
+        v_d, w_d = ref.velocity[:3], ref.velocity[3:]
+        a_d, w_d_dot = ref.acceleration[:3], ref.acceleration[3:]
+        q_e = quat.multiply(quat.conjugate(ref.quaternion), q)
+        if q_e[0] < 0.0:
+            q_e = -q_e
+        r_e = r_d.T @ r
+        wd_body = r_e.T @ w_d
+        omega_e = omega - wd_body
+        self.e = np.concatenate([p - ref.position, quat.log(q_e)])
+        self.e_dot = np.concatenate([r @ v - r_d @ v_d, omega_e])
+        self._r = r
+        self._v = v
+        self._omega = omega
+        self._a_d_ned = r_d @ (a_d + cross(w_d, v_d))
+        self._wd_body = wd_body
+        self._wd_dot_body = r_e.T @ w_d_dot
+        self._omega_e = omega_e
+
+    def body_acceleration(self, e_ddot: FloatArray) -> FloatArray:
+        """``nu_dot`` that realises the error acceleration ``e_ddot`` (6,)."""
+        v_dot = self._r.T @ (self._a_d_ned + e_ddot[:3]) - cross(self._omega, self._v)
+        w_dot = (e_ddot[3:] - cross(self._omega_e, self._wd_body) + self._wd_dot_body)
+        return np.concatenate([v_dot, w_dot])
+
+    def body_error(self) -> tuple[FloatArray, FloatArray]:
+        """``(e, e_dot)`` with the position part rotated into the body frame."""
+        rt = self._r.T
+        return (np.concatenate([rt @ self.e[:3], self.e[3:]]),
+                np.concatenate([rt @ self.e_dot[:3], self.e_dot[3:]]))
+
+
+def euler_rate_matrix(euler: FloatArray) -> FloatArray:
+    """``T(Theta)`` with ``Theta_dot = T omega`` (Fossen 2021, eq. 2.41), ZYX angles."""
+    phi, theta = euler[0], euler[1]
+    sp, cp = math.sin(phi), math.cos(phi)
+    ct = _safe_cos(theta)
+    tt = math.sin(theta) / ct
+    return np.array([[1.0, sp * tt, cp * tt], [0.0, cp, -sp], [0.0, sp / ct, cp / ct]])
+
+
+def euler_rate_matrix_dot(euler: FloatArray, euler_dot: FloatArray) -> FloatArray:
+    """Time derivative of ``T(Theta)`` along ``Theta_dot``."""
+    phi, theta = euler[0], euler[1]
+    dphi, dtheta = euler_dot[0], euler_dot[1]
+    sp, cp = math.sin(phi), math.cos(phi)
+    ct = _safe_cos(theta)
+    st = math.sin(theta)
+    tt = st / ct
+    d_phi = np.array([[0.0, cp * tt, -sp * tt], [0.0, -sp, -cp], [0.0, cp / ct, -sp / ct]])
+    d_theta = np.array([[0.0, sp / ct**2, cp / ct**2], [0.0, 0.0, 0.0],
+                        [0.0, sp * tt / ct, cp * tt / ct]])
+    return d_phi * dphi + d_theta * dtheta
+
+
+def _safe_cos(theta: float, floor: float = 1e-3) -> float:
+    c = math.cos(theta)
+    return c if abs(c) > floor else math.copysign(floor, c)
+
+
+class EulerKinematics:
+    """``eta = [p_ned ; phi theta psi]``, ``eta_dot = J(eta) nu`` (Fossen 2021, eq. 2.40).
+
+    ``J = blockdiag(R(Theta), T(Theta))`` and
+    ``J_dot nu = [R (omega x v) ; T_dot(Theta, Theta_dot) omega]``.
+    """
+
+    __slots__ = ("eta", "eta_dot", "J", "J_dot_nu", "r", "t")
+
+    def __init__(self, p: FloatArray, q: FloatArray, nu: FloatArray) -> None:
+        euler = quat.to_euler(q)
+        r = quat.rotation_matrix(q)
+        t = euler_rate_matrix(euler)
+        v, omega = nu[:3], nu[3:]
+        euler_dot = t @ omega
+        self.r = r
+        self.t = t
+        self.eta = np.concatenate([p, euler])
+        self.eta_dot = np.concatenate([r @ v, euler_dot])
+        self.J = np.zeros((6, 6))
+        self.J[:3, :3] = r
+        self.J[3:, 3:] = t
+        self.J_dot_nu = np.concatenate([r @ cross(omega, v),
+                                        euler_rate_matrix_dot(euler, euler_dot) @ omega])
+
+    def to_body(self, vector_eta: FloatArray) -> FloatArray:
+        """``J^+ w`` for a vector in eta coordinates (block-wise inverse of ``J``)."""
+        return np.concatenate([self.r.T @ vector_eta[:3],
+                               np.linalg.solve(self.t, vector_eta[3:])])
+
+
+def desired_euler(ref: ReferenceSample) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """``(eta_d, eta_d_dot, eta_d_ddot)`` of a reference sample (Euler ZYX)."""
+    kin = EulerKinematics(ref.position, ref.quaternion, ref.velocity)
+    eta_ddot = kin.J @ ref.acceleration + kin.J_dot_nu
+    return kin.eta, kin.eta_dot, eta_ddot
+
+
+# ---------------------------------------------------------------- interface
+class Controller(abc.ABC):
+    """One interface for every controller: ``compute(t, state, reference) -> tau``."""
+
+    #: Registry name (``nftsmc``, ``ftsmc``, ``smc``, ``pid``).
+    name: str = ""
+
+    def __init__(self, vehicle: Vehicle, gains: Mapping[str, Any],
+                 model_mismatch: Mapping[str, float] | None = None) -> None:
+        self.vehicle = vehicle
+        self.gains = dict(gains)
+        self.terms = ModelTerms(vehicle, model_mismatch)
+        self._s: FloatArray | None = None
+
+    def compute(self, t: float, state: ArrayLike, reference: ReferenceSample) -> FloatArray:
+        """Body FRD wrench ``[X Y Z K M N]`` (N, N m) for the state at time ``t`` (s)."""
+        x = as_state(state)
+        if not math.isfinite(t):
+            raise ControllerError(f"time must be finite, got {t}")
+        tau = self._compute(float(t), x, reference)
+        if not np.all(np.isfinite(tau)):
+            raise ControllerError(f"{self.name}: wrench is not finite ({tau.tolist()})")
+        return tau
+
+    @abc.abstractmethod
+    def _compute(self, t: float, x: FloatArray, reference: ReferenceSample) -> FloatArray:
+        """The control law on a validated state copy."""
+
+    def reset(self) -> None:
+        """Forget any internal state (integrators, last sliding variable)."""
+        self._s = None
+
+    def sliding_variable(self) -> FloatArray | None:
+        """Last sliding variable ``s`` (6,), or ``None`` (no step yet, or no surface)."""
+        return None if self._s is None else self._s.copy()
+
+
+# ---------------------------------------------------------------------- gains
+def gains_path(vehicle_name: str) -> Path:
+    """Shipped gains file of a vehicle (``auv_control/gains/<vehicle>.yaml``)."""
+    return GAINS_DIR / f"{vehicle_name}.yaml"
+
+
+def read_gains_file(path: str | Path) -> dict[str, Any]:
+    """Parsed gains file (top level: controller name -> gain sets)."""
+    path = Path(path)
+    if not path.is_file():
+        raise GainsError(f"gains file not found: {path}")
+    try:
+        data = yaml.safe_load(path.read_text())
+    except yaml.YAMLError as exc:
+        raise GainsError(f"{path}: not valid YAML: {exc}") from exc
+    if not isinstance(data, Mapping):
+        raise GainsError(f"{path}: top level must be a mapping of controller names")
+    return dict(data)
+
+
+def select_gains(data: Mapping[str, Any], controller: str, gains_set: str | None,
+                 source: str) -> dict[str, Any]:
+    """The gain set ``gains_set`` (or the section's ``default_set``) of one controller."""
+    section = data.get(controller)
+    if not isinstance(section, Mapping):
+        raise GainsError(f"{source}: no section '{controller}' (has {sorted(data)})")
+    name = gains_set or section.get("default_set")
+    sets = {k: v for k, v in section.items() if k != "default_set"}
+    if name not in sets or not isinstance(sets[name], Mapping):
+        raise GainsError(f"{source}: {controller} has no gain set '{name}' "
+                         f"(sets: {sorted(sets)})")
+    return dict(sets[name])
+
+
+def resolve_gains(vehicle: Vehicle, controller: str,
+                  gains: str | Mapping[str, Any] | None,
+                  known: Mapping[str, Any]) -> dict[str, Any]:
+    """Gains for ``controller``: a set of the vehicle's gains file, then overrides.
+
+    ``gains`` is ``None`` (the section's ``default_set`` in
+    ``auv_control/gains/<vehicle>.yaml``), a set name (``"paper"``, ``"tuned"``) or
+    a mapping of overrides; a mapping may name a set with the key ``set`` and
+    another gains file with ``file``. ``known`` maps every gain the controller
+    understands to its default (``None`` for a required gain).
+    """
+    overrides: dict[str, Any] = {}
+    gains_set = None
+    path = gains_path(vehicle.name)
+    if isinstance(gains, str):
+        gains_set = gains
+    elif isinstance(gains, Mapping):
+        overrides = dict(gains)
+        gains_set = overrides.pop("set", None)
+        path = Path(overrides.pop("file", None) or path)
+    elif gains is not None:
+        raise GainsError(f"gains must be None, a set name or a mapping, got {type(gains)}")
+    if not path.is_file():
+        raise GainsError(f"gains file not found: {path} (pass gains={{'file': ...}} for a "
+                         f"vehicle without shipped gains)")
+    chosen = select_gains(read_gains_file(path), controller, gains_set, str(path))
+    for what, keys in (("file " + str(path), chosen), ("overrides", overrides)):
+        unknown = sorted(set(keys) - set(known))
+        if unknown:
+            raise GainsError(f"{controller}: unknown gain(s) {unknown} in {what}; "
+                             f"known {sorted(known)}")
+    out = {k: v for k, v in known.items() if v is not None}
+    out.update(chosen)
+    out.update(overrides)
+    missing = sorted(k for k in known if k not in out)
+    if missing:
+        raise GainsError(f"{controller}: missing gain(s) {missing} in {path}")
+    return out
+
+
+def gain_vector(gains: Mapping[str, Any], key: str, controller: str, *,
+                size: int = 6, positive: bool = True, allow_zero: bool = False) -> FloatArray:
+    """A per-DOF gain as a float array (a scalar is broadcast to all DOF)."""
+    try:
+        arr = np.array(gains[key], dtype=float)
+    except KeyError as exc:
+        raise GainsError(f"{controller}: missing gain '{key}'") from exc
+    except (TypeError, ValueError) as exc:
+        raise GainsError(f"{controller}: gain '{key}' is not numeric: {gains[key]!r}") from exc
+    if arr.ndim == 0:
+        arr = np.full(size, float(arr))
+    if arr.shape != (size,):
+        raise GainsError(f"{controller}: gain '{key}' needs {size} values, got {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise GainsError(f"{controller}: gain '{key}' contains NaN or inf")
+    if positive and (np.any(arr < 0.0) or (not allow_zero and np.any(arr == 0.0))):
+        raise GainsError(f"{controller}: gain '{key}' must be "
+                         f"{'non-negative' if allow_zero else 'positive'}: {arr.tolist()}")
+    return arr

@@ -1,0 +1,75 @@
+"""6-DOF PID in the body frame with anti-windup: the baseline controller.
+
+The error is that of :class:`~auv_control.controllers.base.QuaternionError`
+(position error rotated into the body frame, rotation vector of
+``q_d* (x) q``); the restoring forces ``g(q)`` are compensated::
+
+    tau = g(q) - Kp e_b - Ki integral(e_b) - Kd e_b_dot,   |tau_i| <= tau_max_i
+
+Anti-windup: the integral is clamped to ``+-integral_limit`` and is not
+advanced on an axis whose output is saturated in the direction that the
+integration would push further (conditional integration).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import Any
+
+import numpy as np
+
+from auv_control.controllers.base import Controller, QuaternionError, gain_vector
+from auv_control.reference import ReferenceSample
+from auv_dynamics.vehicle import Vehicle
+
+FloatArray = np.ndarray
+
+GAINS: dict[str, Any] = {"kp": None, "ki": None, "kd": None, "integral_limit": None,
+                         "tau_max": None}
+
+
+class PID(Controller):
+    """Body-frame 6-DOF PID with restoring-force compensation and anti-windup."""
+
+    name = "pid"
+
+    def __init__(self, vehicle: Vehicle, gains: Mapping[str, Any],
+                 model_mismatch: Mapping[str, float] | None = None) -> None:
+        super().__init__(vehicle, gains, model_mismatch)
+        g = self.gains
+        self.kp = gain_vector(g, "kp", self.name, allow_zero=True)
+        self.ki = gain_vector(g, "ki", self.name, allow_zero=True)
+        self.kd = gain_vector(g, "kd", self.name, allow_zero=True)
+        self.integral_limit = gain_vector(g, "integral_limit", self.name, allow_zero=True)
+        self.tau_max = gain_vector(g, "tau_max", self.name)
+        self._integral = np.zeros(6)
+        self._t_prev: float | None = None
+
+    def reset(self) -> None:
+        """Zero the integrators and forget the last time."""
+        super().reset()
+        self._integral = np.zeros(6)
+        self._t_prev = None
+
+    @property
+    def integral(self) -> FloatArray:
+        """The integral state (6,), body frame (copy)."""
+        return self._integral.copy()
+
+    def _compute(self, t: float, x: FloatArray, reference: ReferenceSample) -> FloatArray:
+        err = QuaternionError(x, reference)
+        e, e_dot = err.body_error()
+        dt = 0.0 if self._t_prev is None else max(0.0, t - self._t_prev)
+        self._t_prev = t
+        unclamped = -self.kp * e - self.ki * self._integral - self.kd * e_dot
+        g = self.terms.restoring(x[3:7])
+        raw = g + unclamped
+        tau = np.clip(raw, -self.tau_max, self.tau_max)
+        # conditional integration: hold an axis saturated in the direction the
+        # integral (which enters with -ki) would push further
+        pushing = np.sign(-self.ki * e)
+        saturated = (raw != tau) & (np.sign(raw - tau) == pushing)
+        step = np.where(saturated, 0.0, e * dt)
+        self._integral = np.clip(self._integral + step, -self.integral_limit,
+                                 self.integral_limit)
+        return tau

@@ -1,0 +1,42 @@
+# Controller gains for auvdh (paper 001 ROV). One section per controller; each
+# section names its default gain set and holds one or more sets.
+# Per-DOF gains are lists in the order [x/surge, y/sway, z/heave, roll, pitch, yaw]
+# (a scalar applies to all six). Errors are in m for positions and rad for angles.
+
+smc:
+  default_set: paper
+  paper:                      # paper 001, text after eq. 23 (reproduction set), same on every DOF
+    lambda: 111               # "bandwidth" lambda in s = e_dot + lambda e, 1/s
+    phi: 4                    # boundary-layer thickness Phi (eq. 22), units of s (m/s, rad/s)
+    k_s: 20                   # k_s (K_sp), switching gain on sat(s/Phi), N (N m on angles)
+    k_sv: 1.0e-4              # k_sv (K_si), proportional gain on s, N s/m (N m s/rad)
+    k_sd: 55                  # k_sd (K_sd), velocity damping, N s/m (N m s/rad)
+    wrap_angles: true         # wrap the Euler-angle error to [-pi, pi), bool
+
+nftsmc:
+  default_set: default
+  default:                    # paper 000 Table II values (tuned for vectored8), used unchanged as a starting point
+    A: [3, 3, 2, 19, 1, 1]                   # A_i, weight of sig(e)^gamma1 in s (eq. 14)
+    B: [2, 1, 0.8, 0.01, 1, 1]               # B_i, weight of sig(e_dot)^gamma2 in s (eq. 14)
+    gamma1: [1.9, 1.5, 2.3, 2.1, 1.2, 1.2]   # gamma1_i, exponent on the error, dimensionless, >= gamma2
+    gamma2: [1.8, 1.5, 1.09, 1.8, 1.1, 1.1]  # gamma2_i, exponent on the error rate, dimensionless, in (1, 2)
+    rho: [0.5, 2, 1.3, 1, 1, 1]              # rho_i, exponent of the reaching law (eq. 15), dimensionless
+    K1: [1.15, 0.215, 0.4, 10, 1, 0.8]       # k_1,i, linear reaching gain (eq. 15), 1/s
+    K2: [1.15, 0.215, 0.31, 10, 1, 0.8]      # k_2,i, power reaching gain (eq. 15), 1/s
+
+ftsmc:
+  default_set: default
+  default:                    # paper 000 Table III values (tuned for vectored8), used unchanged as a starting point
+    A: [2.4, 2.2, 2, 0.1, 3, 0.9]                      # A_i, linear surface and reaching gain (eqs. 20-21), 1/s
+    B: [0.09, 0.006, 0.001, 0.002, 0.0035, 0.055]      # B_i, power-term and switching gain (eqs. 20-22)
+    rho: [3, 2, 2, 2, 2, 2]                            # rho_i, exponent of the power term (eq. 20), dimensionless, >= 1
+    wrap_angles: false        # wrap the Euler-angle error to [-pi, pi); false = raw error, bool
+
+pid:
+  default_set: default
+  default:                    # baseline, not from a paper: about 0.5 rad/s (translation) and 1 rad/s (rotation), critically damped on M
+    kp: [38.9, 47.1, 65.3, 5.3, 17.1, 7.0]     # proportional gain, N/m (N m/rad)
+    ki: [3.9, 4.7, 6.5, 0.5, 1.7, 0.7]         # integral gain, N/(m s) (N m/(rad s))
+    kd: [155, 188, 261, 10.6, 34.2, 14.0]      # derivative gain, N s/m (N m s/rad)
+    integral_limit: [5, 5, 5, 1, 1, 1]         # anti-windup clamp of the integral, m s (rad s)
+    tau_max: [150, 150, 150, 30, 30, 30]       # output saturation per axis, N (N m)

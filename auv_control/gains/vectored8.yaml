@@ -1,0 +1,55 @@
+# Controller gains for vectored8 (paper 000 vehicle). One section per controller;
+# each section names its default gain set and holds one or more sets.
+# Per-DOF gains are lists in the order [x/surge, y/sway, z/heave, roll, pitch, yaw]
+# (a scalar applies to all six). Errors are in m for positions and rad for angles.
+
+nftsmc:
+  default_set: tuned          # set used when none is named
+  paper:                      # paper 000 Table II (reproduction set), the law exactly as read
+    A: [3, 3, 2, 19, 1, 1]                   # A_i, weight of sig(e)^gamma1 in s (eq. 14), m^(1-gamma1) / rad^(1-gamma1)
+    B: [2, 1, 0.8, 0.01, 1, 1]               # B_i, weight of sig(e_dot)^gamma2 in s (eq. 14), s^gamma2 m^(1-gamma2)
+    gamma1: [1.9, 1.5, 2.3, 2.1, 1.2, 1.2]   # gamma1_i, exponent on the error (eq. 14), dimensionless, >= gamma2
+    gamma2: [1.8, 1.5, 1.09, 1.8, 1.1, 1.1]  # gamma2_i, exponent on the error rate (eq. 14), dimensionless, in (1, 2)
+    rho: [0.5, 2, 1.3, 1, 1, 1]              # rho_i (printed M_n), exponent of the reaching law (eq. 15), dimensionless
+    K1: [1.15, 0.215, 0.4, 10, 1, 0.8]       # k_1,i, linear reaching gain (eq. 15), 1/s (per unit of s)
+    K2: [1.15, 0.215, 0.31, 10, 1, 0.8]      # k_2,i, power reaching gain (eq. 15), 1/s (per unit of s^rho)
+    rate_band: 0              # |e_dot| below which sig(e_dot)^(2-gamma2) is replaced by its secant line, m/s (rad/s); 0 = off
+  tuned:                      # Table II plus a rate band for the 100 Hz discrete-time loop (nothing else changed)
+    A: [3, 3, 2, 19, 1, 1]                   # as Table II
+    B: [2, 1, 0.8, 0.01, 1, 1]               # as Table II
+    gamma1: [1.9, 1.5, 2.3, 2.1, 1.2, 1.2]   # as Table II
+    gamma2: [1.8, 1.5, 1.09, 1.8, 1.1, 1.1]  # as Table II
+    rho: [0.5, 2, 1.3, 1, 1, 1]              # as Table II
+    K1: [1.15, 0.215, 0.4, 10, 1, 0.8]       # as Table II
+    K2: [1.15, 0.215, 0.31, 10, 1, 0.8]      # as Table II
+    # rate band per DOF, m/s (rad/s): eps_i = (dt / (kappa B_i gamma2_i))^(1/(gamma2_i - 1)) with
+    # dt = 0.01 s and kappa = 0.5, where the slope of the term (B gamma2)^-1 sig(e_dot)^(2-gamma2)
+    # reaches kappa/dt (beyond it the sampled loop limit-cycles: chattering). Values below 1e-9 are 0.
+    rate_band: [1.517e-3, 1.778e-4, 0, 1.1408, 0, 0]
+
+ftsmc:
+  default_set: paper
+  paper:                      # paper 000 Table III (reproduction set)
+    A: [2.4, 2.2, 2, 0.1, 3, 0.9]                      # A_i, linear surface and reaching gain (eqs. 20-21), 1/s
+    B: [0.09, 0.006, 0.001, 0.002, 0.0035, 0.055]      # B_i, power-term and switching gain (eqs. 20-22), m/s^2 or rad/s^2 of switching
+    rho: [3, 2, 2, 2, 2, 2]                            # rho_i (printed M), exponent of the power term (eq. 20), dimensionless, >= 1
+    wrap_angles: false        # wrap the Euler-angle error to [-pi, pi); false = raw error as in the paper, bool
+
+smc:
+  default_set: default
+  default:                    # not from a paper (paper 001's gains are for the 135 kg auvdh); same structure as eq. 23
+    lambda: 2.0               # surface bandwidth lambda in s = e_dot + lambda e, 1/s
+    phi: 0.5                  # boundary-layer thickness Phi (eq. 22), units of s (m/s, rad/s)
+    k_s: 10.0                 # k_s (K_sp), switching gain on sat(s/Phi), N (N m on angles)
+    k_sv: 5.0                 # k_sv (K_si), proportional gain on s, N s/m (N m s/rad)
+    k_sd: 10.0                # k_sd (K_sd), velocity-error damping, N s/m (N m s/rad)
+    wrap_angles: true         # wrap the Euler-angle error to [-pi, pi), bool
+
+pid:
+  default_set: default
+  default:                    # baseline, not from a paper: about 1 rad/s (translation) and 2 rad/s (rotation), critically damped on M
+    kp: [23.4, 30.6, 32.5, 0.65, 0.65, 1.12]   # proportional gain, N/m (N m/rad)
+    ki: [4.7, 6.1, 6.5, 0.26, 0.26, 0.45]      # integral gain, N/(m s) (N m/(rad s))
+    kd: [46.9, 61.3, 65.0, 0.65, 0.65, 1.12]   # derivative gain, N s/m (N m s/rad)
+    integral_limit: [2, 2, 2, 0.5, 0.5, 0.5]   # anti-windup clamp of the integral, m s (rad s)
+    tau_max: [100, 100, 100, 20, 20, 20]       # output saturation per axis, N (N m)
