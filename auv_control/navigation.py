@@ -1,0 +1,274 @@
+"""Navigation pipeline (sensor models + error-state EKF), navigation metrics, survey runs.
+
+:class:`NavigationPipeline` is what the offline runner calls at every step for
+``--nav ekf``: it samples the sensor models on the true state and runs the
+EKF up to that time. :func:`navigation_metrics` reduces a run to the figures
+of the metrics JSON. :func:`simulate_survey` integrates the Fossen model on a
+lawnmower survey under a small line-of-sight guidance and PD law, navigating
+either on ground truth or through a pipeline; it makes self-contained truth
+trajectories for tests and benchmarks.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from auv_control.ekf import ERROR_STATE_SIZE, ErrorStateEkf
+from auv_dynamics import quaternion as quat
+from auv_dynamics.model import FossenModel, as_state, make_state
+from auv_dynamics.sensors import (
+    DvlMeasurement,
+    ImuMeasurement,
+    Measurement,
+    PositionFixMeasurement,
+    PressureMeasurement,
+    SensorSuite,
+)
+from auv_dynamics.vehicle import Vehicle
+
+FloatArray = NDArray[np.float64]
+
+METRIC_KEYS = ("nav_horizontal_error_pct_distance", "nav_horizontal_rms_m", "nav_depth_rms_m",
+               "nav_attitude_rms_deg", "nav_nees_mean")
+
+
+class NavigationPipeline:
+    """Sensor models of a vehicle feeding an :class:`~auv_control.ekf.ErrorStateEkf`.
+
+    Parameters
+    ----------
+    vehicle : the vehicle (its ``sensors`` mapping gives sensors and filter noise).
+    seed : seed of the sensor noise and of the initial-estimate error.
+    position_fix : also fuse USBL-like position fixes (0.5 Hz by default).
+    initial_state : the filter's initial estimate ``[p, q, nu]``; None starts at
+        the first true state plus an error drawn from the filter's initial
+        covariance (position, velocity and attitude), as an alignment leaves.
+    """
+
+    def __init__(self, vehicle: Vehicle, *, seed: int = 0, position_fix: bool = False,
+                 initial_state: ArrayLike | None = None) -> None:
+        self.sensors = SensorSuite(vehicle, seed=seed, position_fix=position_fix)
+        self.ekf = ErrorStateEkf(vehicle)
+        self._initial = None if initial_state is None else as_state(initial_state)
+        self._rng = np.random.default_rng(np.random.SeedSequence([seed, 7]))
+
+    def update(self, t: float, x_true: ArrayLike, nu_dot_true: ArrayLike) -> FloatArray:
+        """Sample the sensors at ``t`` on the true state, run the EKF to ``t``, return its state."""
+        x_true = as_state(x_true)
+        if not self.ekf.initialized:
+            self._initialize(t, x_true)
+        self.fuse(self.sensors.measure(t, x_true, nu_dot_true))
+        return self.ekf.state()
+
+    def fuse(self, measurements: Sequence[Measurement]) -> None:
+        """Feed measurements (from :meth:`SensorSuite.measure`, possibly edited) to the EKF."""
+        for m in measurements:
+            if isinstance(m, ImuMeasurement):
+                self.ekf.predict(m)
+            elif isinstance(m, DvlMeasurement):
+                self.ekf.update_dvl(m)
+            elif isinstance(m, PressureMeasurement):
+                self.ekf.update_depth(m)
+            elif isinstance(m, PositionFixMeasurement):
+                self.ekf.update_position(m)
+            else:
+                raise TypeError(f"unknown measurement type {type(m).__name__}")
+
+    def covariance(self) -> FloatArray:
+        """The EKF's 16x16 error covariance."""
+        return self.ekf.covariance()
+
+    def nees(self, x_true: ArrayLike) -> float:
+        """NEES of the current estimate against ``x_true`` (position, velocity, attitude)."""
+        return self.ekf.nees(x_true)
+
+    def _initialize(self, t: float, x_true: FloatArray) -> None:
+        p0 = self.ekf.params.initial_covariance()
+        if self._initial is not None:
+            x0 = self._initial
+            self.ekf.initialize(t, x0[0:3], x0[3:7], quat.rotate(x0[3:7], x0[7:10]), p0)
+            return
+        err = self._rng.standard_normal(9) * np.sqrt(np.diag(p0)[:9])
+        q = quat.multiply(x_true[3:7], quat.exp(err[6:9]))
+        v_ned = quat.rotate(x_true[3:7], x_true[7:10]) + err[3:6]
+        self.ekf.initialize(t, x_true[0:3] + err[0:3], q, v_ned, p0)
+
+
+def attitude_error_deg(q_true: ArrayLike, q_est: ArrayLike) -> float:
+    """Angle (deg) of the rotation between two attitudes."""
+    return math.degrees(float(np.linalg.norm(quat.attitude_error(q_true, q_est))))
+
+
+def navigation_metrics(t: ArrayLike, x_true: ArrayLike, x_est: ArrayLike,
+                       nees: ArrayLike | None = None) -> dict[str, float]:
+    """Navigation figures of one run (keys :data:`METRIC_KEYS`).
+
+    Parameters
+    ----------
+    t : (N,) times, s.
+    x_true, x_est : (N, 13) true and estimated states.
+    nees : optional (N,) NEES values (:meth:`NavigationPipeline.nees`).
+
+    Returns
+    -------
+    dict with ``nav_horizontal_error_pct_distance`` (final horizontal error /
+    horizontal distance travelled x 100; NaN if the vehicle did not move),
+    ``nav_horizontal_rms_m``, ``nav_depth_rms_m``, ``nav_attitude_rms_deg``
+    and ``nav_nees_mean`` (NaN without ``nees``).
+    """
+    t = np.asarray(t, dtype=float).reshape(-1)
+    xt = np.asarray(x_true, dtype=float)
+    xe = np.asarray(x_est, dtype=float)
+    if xt.shape != (len(t), 13) or xe.shape != (len(t), 13) or len(t) == 0:
+        raise ValueError(f"x_true and x_est must be ({len(t)}, 13), got {xt.shape} and {xe.shape}")
+    horizontal = np.linalg.norm(xe[:, 0:2] - xt[:, 0:2], axis=1)
+    distance = float(np.sum(np.linalg.norm(np.diff(xt[:, 0:2], axis=0), axis=1)))
+    attitude = np.array([attitude_error_deg(a, b) for a, b in zip(xt[:, 3:7], xe[:, 3:7],
+                                                                   strict=True)])
+    nees_mean = math.nan
+    if nees is not None:
+        values = np.asarray(nees, dtype=float).reshape(-1)
+        nees_mean = float(np.mean(values)) if len(values) else math.nan
+    return {
+        "nav_horizontal_error_pct_distance":
+            100.0 * float(horizontal[-1]) / distance if distance > 0.0 else math.nan,
+        "nav_horizontal_rms_m": float(np.sqrt(np.mean(horizontal ** 2))),
+        "nav_depth_rms_m": float(np.sqrt(np.mean((xe[:, 2] - xt[:, 2]) ** 2))),
+        "nav_attitude_rms_deg": float(np.sqrt(np.mean(attitude ** 2))),
+        "nav_nees_mean": nees_mean,
+    }
+
+
+# ---------------------------------------------------------------- survey runs
+@dataclass(frozen=True)
+class SurveyPlan:
+    """A lawnmower survey: parallel legs along north, stepping east by ``spacing``."""
+
+    legs: int = 8  #: number of legs
+    leg_length: float = 60.0  #: m
+    spacing: float = 10.0  #: m between legs
+    depth: float = 10.0  #: m
+    speed: float = 0.75  #: m/s surge speed
+
+    def waypoints(self) -> FloatArray:
+        """(2 legs, 2) north-east corner points, starting at the origin heading north."""
+        if self.legs < 1 or self.leg_length <= 0 or self.spacing < 0 or self.speed <= 0:
+            raise ValueError(f"invalid survey plan {self}")
+        points = []
+        for i in range(self.legs):
+            east = i * self.spacing
+            ends = (0.0, self.leg_length) if i % 2 == 0 else (self.leg_length, 0.0)
+            points.extend([(ends[0], east), (ends[1], east)])
+        return np.array(points)
+
+
+@dataclass(frozen=True)
+class SurveyRun:
+    """Result of :func:`simulate_survey` (arrays over N samples)."""
+
+    t: FloatArray  #: (N,) s
+    x_true: FloatArray  #: (N, 13)
+    x_nav: FloatArray  #: (N, 13) state the guidance used (estimate or truth)
+    nees: FloatArray | None  #: (N,) or None on ground truth
+    covariance_diag: FloatArray | None  #: (N, 16) or None on ground truth
+    cross_track: FloatArray  #: (N,) true distance from the planned line, m
+    depth_error: FloatArray  #: (N,) true depth - planned depth, m
+
+    @property
+    def tracking_rms_m(self) -> float:
+        """RMS of the true 3-D distance from the plan (cross-track and depth)."""
+        return float(np.sqrt(np.mean(self.cross_track ** 2 + self.depth_error ** 2)))
+
+
+def _wrap(angle: float) -> float:
+    return (angle + math.pi) % (2.0 * math.pi) - math.pi
+
+
+class _SurveyGuidance:
+    """Line-of-sight guidance (Fossen 2021, section 12.4) and PD/feed-forward wrench."""
+
+    def __init__(self, vehicle: Vehicle, plan: SurveyPlan, lookahead: float = 5.0) -> None:
+        self.plan = plan
+        self.points = plan.waypoints()
+        self.leg = 0
+        self.lookahead = lookahead
+        self.m = np.diag(vehicle.M)
+        self.d_lin = vehicle.D_linear
+        self.d_quad = vehicle.D_quadratic
+        self.net_buoyancy = vehicle.buoyancy - vehicle.weight
+
+    def cross_track(self, p: FloatArray) -> float:
+        a, b = self.points[self.leg], self.points[self.leg + 1]
+        d = (b - a) / np.linalg.norm(b - a)
+        r = p[0:2] - a
+        return float(d[0] * r[1] - d[1] * r[0])
+
+    def wrench(self, x: FloatArray) -> FloatArray:
+        p, q, nu = x[0:3], x[3:7], x[7:13]
+        while self.leg < len(self.points) - 2:
+            a, b = self.points[self.leg], self.points[self.leg + 1]
+            d = b - a
+            if float((p[0:2] - a) @ d) / float(d @ d) < 1.0:
+                break
+            self.leg += 1
+        a, b = self.points[self.leg], self.points[self.leg + 1]
+        course = math.atan2(b[1] - a[1], b[0] - a[0])
+        psi_d = course - math.atan2(self.cross_track(p), self.lookahead)
+        _, _, psi = quat.to_euler(q)
+        u_d = self.plan.speed
+        m, dl, dq = self.m, self.d_lin, self.d_quad
+        w_ned = float(quat.rotate(q, nu[0:3])[2])
+        tau = np.zeros(6)
+        tau[0] = (dl[0] + dq[0] * u_d) * u_d + m[0] * 1.0 * (u_d - nu[0])
+        tau[1] = -m[1] * 1.0 * nu[1]
+        tau[2] = m[2] * (0.16 * (self.plan.depth - p[2]) - 0.72 * w_ned) + self.net_buoyancy
+        e_psi = max(-0.8, min(0.8, _wrap(psi_d - psi)))
+        tau[5] = m[5] * (1.5 * e_psi - 2.5 * nu[5])
+        return np.clip(tau, [-140, -100, -150, 0, 0, -30], [140, 100, 150, 0, 0, 30])
+
+
+def simulate_survey(vehicle: Vehicle, plan: SurveyPlan | None = None, *, duration: float = 600.0,
+                    dt: float = 0.01, navigation: NavigationPipeline | None = None,
+                    current_ned: ArrayLike | None = None) -> SurveyRun:
+    """Integrate a lawnmower survey; guidance uses ``navigation``'s estimate or ground truth.
+
+    The vehicle starts on the first leg at the plan depth and speed. Each step
+    the sensors see the acceleration of the wrench applied over the previous
+    step (what the IMU measured up to ``t_k``), then the guidance computes the
+    wrench held over ``[t_k, t_k + dt]`` (RK4, :meth:`FossenModel.step`).
+    """
+    plan = plan or SurveyPlan()
+    model = FossenModel(vehicle)
+    guidance = _SurveyGuidance(vehicle, plan)
+    steps = round(duration / dt)
+    x = make_state(position=(0.0, 0.0, plan.depth), velocity=(plan.speed, 0, 0, 0, 0, 0))
+    tau = np.zeros(6)
+    tau[0] = (vehicle.D_linear[0] + vehicle.D_quadratic[0] * plan.speed) * plan.speed
+    tau[2] = vehicle.buoyancy - vehicle.weight
+    n = steps + 1
+    t_out = np.arange(n) * dt
+    xs, xn = np.empty((n, 13)), np.empty((n, 13))
+    cross, depth_err = np.empty(n), np.empty(n)
+    nees = np.empty(n) if navigation is not None else None
+    cov = np.empty((n, ERROR_STATE_SIZE)) if navigation is not None else None
+    for k in range(n):
+        t = k * dt
+        if navigation is not None:
+            nu_dot = model.derivative(x, tau, current_ned)[7:13]
+            x_nav = navigation.update(t, x, nu_dot)
+            nees[k] = navigation.nees(x)
+            cov[k] = np.diag(navigation.ekf.covariance())
+        else:
+            x_nav = x
+        tau = guidance.wrench(x_nav)
+        xs[k], xn[k] = x, x_nav
+        cross[k] = guidance.cross_track(x)
+        depth_err[k] = x[2] - plan.depth
+        if k < steps:
+            x = model.step(x, tau, dt, current_ned)
+    return SurveyRun(t_out, xs, xn, nees, cov, cross, depth_err)
