@@ -288,9 +288,23 @@ def register_schema(name: str, encoding: str, text: str) -> None:
 
 
 def deserialize(data: bytes, msgtype: str) -> Any:
-    """Decode CDR bytes into a message object with the ROS field names."""
+    """Decode CDR bytes into a message object with the ROS field names.
+
+    Trailing bytes after the message are accepted: rmw_fastrtps pads some
+    serialized messages (e.g. a JointState with empty arrays) beyond their
+    end, which the rosbags decoder alone would refuse as a size mismatch.
+    """
     ensure_type(msgtype)
-    return typestore().deserialize_cdr(data, msgtype)
+    store = typestore()
+    if len(data) < 4 or data[0] != 0 or data[1] not in (0, 1):
+        raise BagError(f"{msgtype}: payload is not CDR (header {bytes(data[:4]).hex()})")
+    msgdef = store.get_msgdef(msgtype)
+    decode = msgdef.deserialize_cdr_le if data[1] else msgdef.deserialize_cdr_be
+    try:
+        message, _ = decode(memoryview(data)[4:], 0, msgdef.cls, store)
+    except (struct.error, UnicodeDecodeError, ValueError, IndexError) as exc:
+        raise BagError(f"cannot decode a {msgtype} message: {exc}") from exc
+    return message
 
 
 def serialize(message: Any, msgtype: str) -> bytes:
