@@ -1,0 +1,344 @@
+"""Trajectory node: plan messages, command checks, and the node on a private ROS graph."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose
+
+from auv_control.trajectories import SampledTrajectory, TrajectoryError, make_trajectory
+from auv_control.trajectory_msgs import (
+    CommandError,
+    check_depth,
+    check_path_length,
+    parse_scenario_params,
+)
+from auv_dynamics import frames
+from auv_dynamics import quaternion as quat
+from auv_dynamics.ros import convert
+from auv_dynamics.vehicle import load_vehicle
+
+V8 = load_vehicle("vectored8")
+
+
+# ------------------------------------------------------------ pure checks
+def test_check_depth() -> None:
+    check_depth([0.0, 0.0, 0.0], V8.limits)
+    check_depth([5.0, -3.0, V8.limits.max_depth], V8.limits)
+    with pytest.raises(CommandError, match="above the surface"):
+        check_depth([0.0, 0.0, -0.5], V8.limits)
+    with pytest.raises(CommandError, match="max_depth = 100"):
+        check_depth([0.0, 0.0, 100.5], V8.limits, what="waypoints pose 2")
+    with pytest.raises(CommandError, match="not finite"):
+        check_depth([0.0, 0.0, math.nan], V8.limits)
+
+
+def test_check_path_length_and_scenario_params() -> None:
+    check_path_length(2)
+    for count in (0, 1):
+        with pytest.raises(CommandError, match=f"{count} pose"):
+            check_path_length(count)
+    assert parse_scenario_params("") == {}
+    assert parse_scenario_params("{depth: 5.5, side: port}") == {"depth": 5.5, "side": "port"}
+    assert parse_scenario_params('{"waypoints": [[1, 2, 3, 90]]}') == {
+        "waypoints": [[1, 2, 3, 90]]}
+    for bad in ("[1, 2]", "{depth: [", "5"):
+        with pytest.raises(TrajectoryError, match="scenario_params"):
+            parse_scenario_params(bad)
+
+
+# ---------------------------------------------------------- plan messages
+def test_trajectory_message_round_trip() -> None:
+    tr = make_trajectory("helix", V8, initial_position_ned=[1.0, 2.0, 3.0], initial_yaw_deg=20.0)
+    stamp = convert.stamp_from_nanoseconds(1_500_000_123)
+    msg = convert.trajectory_to_msg(tr, stamp, dt=0.5)
+    assert msg.header.frame_id == "map"
+    assert list(msg.joint_names) == ["base_link"]
+    assert len(msg.points) == 121
+    assert msg.points[-1].time_from_start.sec == 60 and msg.points[-1].time_from_start.nanosec == 0
+    assert msg.points[3].time_from_start.sec == 1 and msg.points[3].time_from_start.nanosec == 5e8
+    # ENU / FLU on the wire: the start is 3 m deep, the surge/heave body velocity flips heave
+    first = msg.points[0]
+    assert_allclose([first.transforms[0].translation.x, first.transforms[0].translation.y,
+                     first.transforms[0].translation.z], [2.0, 1.0, -3.0])
+    s0 = tr.sample(0.0)
+    assert_allclose([first.velocities[0].linear.x, first.velocities[0].linear.z,
+                     first.velocities[0].angular.z], [s0.velocity[0], -s0.velocity[2],
+                                                      -s0.velocity[5]], atol=1e-12)
+    start_ns, sampled = convert.trajectory_from_msg(msg)
+    assert start_ns == 1_500_000_123
+    assert isinstance(sampled, SampledTrajectory)
+    assert sampled.duration == pytest.approx(60.0)
+    for t in (0.0, 0.5, 17.0, 42.5):
+        a, b = tr.sample(t), sampled.sample(t)
+        assert_allclose(b.position, a.position, atol=1e-9)
+        assert abs(abs(float(a.quaternion @ b.quaternion)) - 1.0) < 1e-12
+        assert_allclose(b.velocity, a.velocity, atol=1e-9)
+        assert_allclose(b.acceleration, a.acceleration, atol=1e-9)
+    assert isinstance(SampledTrajectory.from_msg(msg), SampledTrajectory)
+
+
+def test_hold_is_published_as_one_point_and_horizon_truncates() -> None:
+    hold = make_trajectory("hold", V8, initial_position_ned=[0.0, 0.0, 4.0])
+    msg = convert.trajectory_to_msg(hold, convert.stamp_from_nanoseconds(0))
+    assert len(msg.points) == 1
+    _, sampled = convert.trajectory_from_msg(msg)
+    assert_allclose(sampled.sample(1e6).position, [0.0, 0.0, 4.0])
+    sphere = make_trajectory("sphere", V8)
+    assert len(convert.trajectory_to_msg(sphere, msg.header.stamp, dt=1.0, horizon=10.0
+                                         ).points) == 11
+    assert len(convert.trajectory_to_msg(sphere, msg.header.stamp, dt=0.01, max_points=100
+                                         ).points) == 100
+
+
+def test_trajectory_from_msg_refuses_bad_messages() -> None:
+    good = convert.trajectory_to_msg(make_trajectory("step", V8),
+                                     convert.stamp_from_nanoseconds(0), dt=1.0)
+    cases = {
+        "frame_id is 'odom'": lambda m: setattr(m.header, "frame_id", "odom"),
+        "joint_names": lambda m: setattr(m, "joint_names", ["arm"]),
+        "no points": lambda m: setattr(m, "points", []),
+        "NaN": lambda m: setattr(m.points[2].transforms[0].translation, "x", math.nan),
+        "not a unit quaternion": lambda m: setattr(m.points[1].transforms[0].rotation, "w", 3.0),
+        "increasing": lambda m: setattr(m.points[2], "time_from_start", m.points[1]
+                                        .time_from_start),
+    }
+    for reason, spoil in cases.items():
+        msg = convert.trajectory_to_msg(make_trajectory("step", V8), good.header.stamp, dt=1.0)
+        spoil(msg)
+        with pytest.raises(convert.MessageError, match=reason):
+            convert.trajectory_from_msg(msg)
+
+
+# ------------------------------------------------------------- graph tests
+def _pose_stamped(p_enu, q_xyzw, frame: str = "map"):
+    from geometry_msgs.msg import PoseStamped
+
+    msg = PoseStamped()
+    msg.header.frame_id = frame
+    msg.pose.position.x, msg.pose.position.y, msg.pose.position.z = (float(v) for v in p_enu)
+    (msg.pose.orientation.x, msg.pose.orientation.y, msg.pose.orientation.z,
+     msg.pose.orientation.w) = (float(v) for v in q_xyzw)
+    return msg
+
+
+def _yaw_enu(yaw_deg: float) -> list[float]:
+    """ROS (x, y, z, w) of a level ENU/FLU pose with ENU yaw ``yaw_deg``."""
+    h = math.radians(yaw_deg) / 2
+    return [0.0, 0.0, math.sin(h), math.cos(h)]
+
+
+class Probe:
+    """Test-side subscriptions and publishers on the node's topics."""
+
+    def __init__(self, node) -> None:
+        from diagnostic_msgs.msg import DiagnosticArray
+        from geometry_msgs.msg import PoseStamped
+        from nav_msgs.msg import Path
+        from trajectory_msgs.msg import MultiDOFJointTrajectory
+
+        from auv_dynamics.ros.qos import LATCHED_QOS
+
+        self.node = node
+        self.plans: list = []
+        self.statuses: list = []
+        node.create_subscription(MultiDOFJointTrajectory, "/auv/reference", self.plans.append,
+                                 LATCHED_QOS)
+        node.create_subscription(DiagnosticArray, "/diagnostics",
+                                 lambda m: self.statuses.extend(m.status), 10)
+        # what `ros2 topic pub` does: default QoS (reliable, volatile, keep-last 10)
+        self.setpoint = node.create_publisher(PoseStamped, "/auv/setpoint", 10)
+        self.waypoints = node.create_publisher(Path, "/auv/waypoints", 10)
+
+    def wait(self, predicate, timeout: float, what: str) -> None:
+        from rosgraph import wait_until
+
+        wait_until(predicate, timeout, self.node.spin, what)
+
+    def wait_matched(self) -> None:
+        self.wait(lambda: self.setpoint.get_subscription_count() > 0
+                  and self.waypoints.get_subscription_count() > 0, 20.0, "command subscribers")
+
+    def send(self, publisher, msg, predicate, what: str, tries: int = 3) -> None:
+        """Publish until ``predicate`` holds (a message may precede discovery)."""
+        for attempt in range(tries):
+            publisher.publish(msg)
+            try:
+                self.wait(predicate, 4.0, what)
+                return
+            except AssertionError:
+                if attempt == tries - 1:
+                    raise
+
+    def rejections(self, topic: str) -> list[str]:
+        return [s.message for s in self.statuses
+                if s.message.startswith(f"{topic} rejected") and s.level == bytes([1])]
+
+
+def _end_pose(msg) -> tuple[np.ndarray, np.ndarray]:
+    tf = msg.points[-1].transforms[0]
+    return (np.array([tf.translation.x, tf.translation.y, tf.translation.z]),
+            np.array([tf.rotation.x, tf.rotation.y, tf.rotation.z, tf.rotation.w]))
+
+
+def _same_rotation(a_xyzw, b_xyzw) -> bool:
+    a = np.asarray(a_xyzw) / np.linalg.norm(a_xyzw)
+    b = np.asarray(b_xyzw) / np.linalg.norm(b_xyzw)
+    return abs(abs(float(a @ b)) - 1.0) < 1e-9
+
+
+@pytest.mark.graph
+def test_node_publishes_latched_plan_and_replans(processes, ros_node) -> None:
+    from geometry_msgs.msg import PoseStamped
+    from nav_msgs.msg import Path
+    from rosgraph import executable
+
+    processes.start("trajectory", [
+        executable("auv-trajectory"), "--ros-args", "-p", "scenario:=hold",
+        "-p", "initial_position_ned:=[1.0, 2.0, 3.0]", "-p", "initial_yaw_deg:=30.0"])
+    probe = Probe(ros_node)
+    probe.wait(lambda: len(probe.plans) >= 1, 30.0, "the latched reference")
+    hold = probe.plans[0]
+    assert hold.header.frame_id == "map" and list(hold.joint_names) == ["base_link"]
+    assert len(hold.points) == 1
+    position, rotation = _end_pose(hold)
+    assert_allclose(position, [2.0, 1.0, -3.0])
+    q_ned = quat.from_euler(0.0, 0.0, math.radians(30.0))
+    expected = frames.internal_to_ros_quaternion(frames.quaternion_ned_frd_to_enu_flu(q_ned))
+    assert _same_rotation(rotation, expected)
+
+    probe.wait_matched()
+    target_enu, target_q = [4.0, -2.0, -6.0], _yaw_enu(-135.0)
+    probe.send(probe.setpoint, _pose_stamped(target_enu, target_q),
+               lambda: len(probe.plans) >= 2, "a plan for the setpoint")
+    plan = probe.plans[1]
+    start_ns, sampled = convert.trajectory_from_msg(plan)
+    assert start_ns >= convert.stamp_to_nanoseconds(hold.header.stamp)
+    assert sampled.duration > 1.0
+    # starts at the held pose, ends at the setpoint, at rest
+    assert_allclose([plan.points[0].transforms[0].translation.x,
+                     plan.points[0].transforms[0].translation.y,
+                     plan.points[0].transforms[0].translation.z], [2.0, 1.0, -3.0], atol=1e-9)
+    position, rotation = _end_pose(plan)
+    assert_allclose(position, target_enu, atol=1e-9)
+    assert _same_rotation(rotation, target_q)
+    assert plan.points[-1].velocities[0].linear.x == pytest.approx(0.0, abs=1e-12)
+
+    path = Path()
+    path.header.frame_id = "map"
+    for p_enu, yaw in (([4.0, 0.0, -6.0], 90.0), ([0.0, 0.0, -2.0], 0.0)):
+        pose = PoseStamped(pose=_pose_stamped(p_enu, _yaw_enu(yaw)).pose)
+        path.poses.append(pose)
+    probe.send(probe.waypoints, path, lambda: len(probe.plans) >= 3, "a plan for the path")
+    plan = probe.plans[2]
+    position, rotation = _end_pose(plan)
+    assert_allclose(position, [0.0, 0.0, -2.0], atol=1e-9)
+    assert _same_rotation(rotation, _yaw_enu(0.0))
+    # it stops at the first pose (at rest there, so a published point is within dt^2 a)
+    translations = np.array([[p.transforms[0].translation.x, p.transforms[0].translation.y,
+                              p.transforms[0].translation.z] for p in plan.points])
+    assert np.min(np.linalg.norm(translations - [4.0, 0.0, -6.0], axis=1)) < 1e-3
+    assert processes.procs[0][1].poll() is None
+
+
+@pytest.mark.graph
+def test_node_rejects_bad_commands_and_keeps_its_plan(processes, ros_node) -> None:
+    from geometry_msgs.msg import PoseStamped
+    from nav_msgs.msg import Path
+    from rosgraph import executable
+
+    processes.start("trajectory", [executable("auv-trajectory"), "--ros-args",
+                                   "-p", "scenario:=step", "-p", "vehicle:=auvdh"])
+    probe = Probe(ros_node)
+    probe.wait(lambda: len(probe.plans) >= 1, 30.0, "the latched reference")
+    step_end = _end_pose(probe.plans[0])
+    assert_allclose(step_end[0], [0.0, 0.0, -5.0], atol=1e-9)
+    probe.wait_matched()
+
+    level = _yaw_enu(0.0)
+    bad_setpoints = {
+        "NaN": _pose_stamped([math.nan, 0.0, -1.0], level),
+        "contains NaN or inf": _pose_stamped([0.0, math.inf, -1.0], level),
+        "norm 0": _pose_stamped([0.0, 0.0, -1.0], [0.0, 0.0, 0.0, 0.0]),
+        "norm 1.1": _pose_stamped([0.0, 0.0, -1.0], [0.0, 0.0, 0.0, 1.1]),
+        "above the surface": _pose_stamped([0.0, 0.0, 0.5], level),
+        "max_depth = 100": _pose_stamped([0.0, 0.0, -150.0], level),
+        "frame_id is 'odom'": _pose_stamped([0.0, 0.0, -1.0], level, frame="odom"),
+    }
+    for count, (reason, msg) in enumerate(bad_setpoints.items(), start=1):
+        probe.send(probe.setpoint, msg, lambda c=count: len(probe.rejections("setpoint")) >= c,
+                   f"the rejection of a setpoint with {reason}")
+        assert reason in probe.rejections("setpoint")[-1], probe.rejections("setpoint")[-1]
+
+    def path_of(*poses_enu, frame: str = "map", pose_frame: str = "") -> Path:
+        path = Path()
+        path.header.frame_id = frame
+        for p in poses_enu:
+            stamped = PoseStamped(pose=_pose_stamped(p, level).pose)
+            stamped.header.frame_id = pose_frame
+            path.poses.append(stamped)
+        return path
+
+    bad_paths = {
+        "0 pose(s)": path_of(),
+        "1 pose(s)": path_of([1.0, 1.0, -1.0]),
+        "frame_id is 'base_link'": path_of([1.0, 1.0, -1.0], [2.0, 2.0, -2.0],
+                                           frame="base_link"),
+        "pose 1 frame_id is 'odom'": path_of([1.0, 1.0, -1.0], [2.0, 2.0, -2.0],
+                                             pose_frame="odom"),
+        "waypoints pose 1 is 1 m above": path_of([1.0, 1.0, -1.0], [2.0, 2.0, 1.0]),
+    }
+    for count, (reason, msg) in enumerate(bad_paths.items(), start=1):
+        if reason.startswith("pose 1 frame"):
+            msg.poses[0].header.frame_id = "map"
+        probe.send(probe.waypoints, msg, lambda c=count: len(probe.rejections("waypoints")) >= c,
+                   f"the rejection of a path with {reason}")
+        assert reason in probe.rejections("waypoints")[-1], probe.rejections("waypoints")[-1]
+
+    # nothing re-planned, the node is alive, and a slightly denormalised quaternion is accepted
+    assert len(probe.plans) == 1
+    assert processes.procs[0][1].poll() is None
+    nearly = _pose_stamped([1.0, 2.0, -3.0], [0.0, 0.0, 0.0, 1.005])
+    probe.send(probe.setpoint, nearly, lambda: len(probe.plans) >= 2, "a plan after the errors")
+    position, rotation = _end_pose(probe.plans[1])
+    assert_allclose(position, [1.0, 2.0, -3.0], atol=1e-9)
+    assert_allclose(np.linalg.norm(rotation), 1.0, atol=1e-12)
+
+
+@pytest.mark.graph
+def test_node_with_sim_time_stamps_plans_on_the_clock(processes, ros_node) -> None:
+    from rosgraph import executable
+    from rosgraph_msgs.msg import Clock
+
+    processes.start("trajectory", [executable("auv-trajectory"), "--ros-args",
+                                   "-p", "use_sim_time:=true"])
+    probe = Probe(ros_node)
+    clock = ros_node.create_publisher(Clock, "/clock", 10)
+    probe.wait(lambda: len(probe.plans) >= 1, 30.0, "the latched reference")
+    probe.wait_matched()
+    tick = Clock()
+    tick.clock = convert.stamp_from_seconds(100.0)
+
+    def replanned() -> bool:
+        clock.publish(tick)
+        return len(probe.plans) >= 2
+
+    probe.wait(lambda: clock.get_subscription_count() > 0, 20.0, "the /clock subscriber")
+    for _ in range(20):
+        clock.publish(tick)
+        ros_node.spin()
+    probe.send(probe.setpoint, _pose_stamped([0.0, 3.0, -1.0], _yaw_enu(90.0)), replanned,
+               "a plan on sim time")
+    assert convert.stamp_to_seconds(probe.plans[-1].header.stamp) == pytest.approx(100.0)
+
+
+def test_bad_scenario_exits_with_a_clear_error(processes) -> None:
+    from rosgraph import executable, wait_until
+
+    proc = processes.start("trajectory", [executable("auv-trajectory"), "--ros-args",
+                                          "-p", "scenario:=circle"])
+    wait_until(lambda: proc.poll() is not None, 30.0, what="the node to exit")
+    assert proc.returncode == 2
+    assert "known scenarios: sphere, step" in processes.log("trajectory")
