@@ -233,8 +233,11 @@ def plot_run(run: RunData, out: Path) -> list[Path]:
     ax.plot(run.x[:, 1], run.x[:, 0], run.x[:, 2], label="ground truth")
     if run.x_ref is not None:
         ax.plot(run.x_ref[:, 1], run.x_ref[:, 0], run.x_ref[:, 2], "--", label="reference")
-    if run.x_est is not None:
-        ax.plot(run.x_est[:, 1], run.x_est[:, 0], run.x_est[:, 2], ":", label="EKF")
+    est_ok = (np.all(np.isfinite(run.x_est), axis=1) if run.x_est is not None
+              else np.zeros(len(run.t), dtype=bool))
+    t_est, x_est = run.t[est_ok], run.x_est[est_ok] if run.x_est is not None else None
+    if x_est is not None and len(x_est):
+        ax.plot(x_est[:, 1], x_est[:, 0], x_est[:, 2], ":", label="EKF")
     ax.set_xlabel("east [m]")
     ax.set_ylabel("north [m]")
     ax.set_zlabel("depth [m]")
@@ -281,14 +284,14 @@ def plot_run(run: RunData, out: Path) -> list[Path]:
     fig.suptitle("body wrench (FRD)")
     save(fig, "wrench.png")
 
-    if run.x_est is not None:
+    if x_est is not None and len(x_est):
         fig, axes = plt.subplots(4, 1, figsize=(8, 8), sharex=True)
         for i, name in enumerate(("north [m]", "east [m]", "depth [m]")):
             axes[i].plot(run.t, run.x[:, i], label="ground truth")
-            axes[i].plot(run.t, run.x_est[:, i], "--", label="EKF")
+            axes[i].plot(t_est, x_est[:, i], "--", label="EKF")
             axes[i].set_ylabel(name)
         axes[0].legend(fontsize=8)
-        axes[3].plot(run.t, np.linalg.norm(run.x_est[:, 0:3] - run.x[:, 0:3], axis=1))
+        axes[3].plot(t_est, np.linalg.norm(x_est[:, 0:3] - run.x[est_ok, 0:3], axis=1))
         axes[3].set_ylabel("|EKF error| [m]")
         axes[3].set_xlabel("t [s]")
         save(fig, "ekf.png")
