@@ -42,6 +42,7 @@ from geometry_msgs.msg import (
 )
 from nav_msgs.msg import Odometry
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
+from rclpy.exceptions import InvalidParameterTypeException, ParameterException
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import FluidPressure, Imu, JointState
@@ -251,7 +252,10 @@ class PlantNode(Node):
         ]
         out = {}
         for name, default, descriptor in spec:
-            out[name] = self.declare_parameter(name, default, descriptor).value
+            try:
+                out[name] = self.declare_parameter(name, default, descriptor).value
+            except (ParameterException, InvalidParameterTypeException) as exc:
+                raise PlantConfigError(f"parameter {name}: {exc}") from exc
         for key in ("initial_position_ned", "initial_rpy_deg", "current_ned",
                     "tether_anchor_ned"):
             value = list(out[key])

@@ -1,0 +1,245 @@
+"""Scenario files: what ``auv-bringup`` runs (vehicle, controller, trajectory, clock, ...).
+
+A scenario is a YAML mapping (``auv_bringup_scripts/scenarios/*.yaml``, or any
+path); every key is optional except ``vehicle``, ``controller`` and
+``trajectory``. Unknown keys, wrong types and values outside their choices are
+refused with :class:`ScenarioError` naming the file and the key. Command-line
+options override the file through :func:`apply_overrides`, which returns a new
+:class:`Scenario`.
+
+A file may offer ``variants``: named sets of overrides, chosen with
+``NAME:VARIANT`` (for example ``step_current:1.5`` for the 1.5 m/s current of
+paper 001), or ``default_variant`` when none is given.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+SCENARIOS_DIR = Path(__file__).resolve().parent / "scenarios"
+
+NAV_MODES = ("ekf", "ground_truth")
+CLOCK_MODES = ("lockstep", "real")
+TETHER_MODELS = ("off", "surrogate", "bvp")
+NODES = ("trajectory", "controller", "allocator", "ekf", "plant")
+
+
+class ScenarioError(ValueError):
+    """A scenario file or override is invalid (the message names the file and key)."""
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """One run of the graph, as read from a scenario file plus overrides.
+
+    Attributes mirror the file's keys (see the shipped files for units and defaults).
+    """
+
+    name: str
+    vehicle: str
+    controller: str
+    trajectory: str
+    description: str = ""
+    trajectory_params: Mapping[str, Any] = field(default_factory=dict)
+    nav: str = "ground_truth"
+    clock: str = "lockstep"
+    rate: float = 100.0
+    duration: float = 60.0
+    seed: int = 0
+    initial_position_ned: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    initial_yaw_deg: float = 0.0
+    current_ned: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    current_sigma: float = 0.0
+    current_time_constant: float = 300.0
+    tether: str = "off"
+    tether_anchor_ned: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    position_fix: bool = False
+    step_timeout: float = 2.0
+    record: str | None = None
+    report: bool = False
+    node_parameters: Mapping[str, Mapping[str, Any]] = field(default_factory=dict)
+    source: str = "<scenario>"
+
+
+_FIELDS = {f.name: f for f in dataclasses.fields(Scenario)}
+_FILE_KEYS = set(_FIELDS) - {"name", "source"} | {"variants", "default_variant"}
+_REQUIRED = ("vehicle", "controller", "trajectory")
+
+
+def _where(source: str, key: str) -> str:
+    return f"{source}: key '{key}'"
+
+
+def _float(value: Any, source: str, key: str, *, low: float = -math.inf,
+           low_inclusive: bool = True) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ScenarioError(f"{_where(source, key)} must be a number, got {value!r}")
+    v = float(value)
+    ok = v >= low if low_inclusive else v > low
+    if not math.isfinite(v) or not ok:
+        bound = ">=" if low_inclusive else ">"
+        raise ScenarioError(f"{_where(source, key)} must be finite and {bound} {low}, got {v}")
+    return v
+
+
+def _vector3(value: Any, source: str, key: str) -> tuple[float, float, float]:
+    if isinstance(value, str):
+        value = [p for p in value.replace(" ", "").split(",") if p]
+        try:
+            value = [float(p) for p in value]
+        except ValueError as exc:
+            raise ScenarioError(f"{_where(source, key)} must be 'x,y,z' numbers") from exc
+    if not isinstance(value, (list, tuple)) or len(value) != 3:
+        raise ScenarioError(f"{_where(source, key)} must be 3 numbers [x, y, z], got {value!r}")
+    x, y, z = (_float(v, source, key) for v in value)
+    return (x, y, z)
+
+
+def _choice(value: Any, choices: tuple[str, ...], source: str, key: str) -> str:
+    if value is False and "off" in choices:  # YAML reads a bare off as false
+        value = "off"
+    if value not in choices:
+        raise ScenarioError(f"{_where(source, key)} is {value!r}, expected one of {choices}")
+    return str(value)
+
+
+def _string(value: Any, source: str, key: str) -> str:
+    if not isinstance(value, str) or not value:
+        raise ScenarioError(f"{_where(source, key)} must be a non-empty string, got {value!r}")
+    return value
+
+
+def _check_value(key: str, value: Any, source: str) -> Any:
+    """Validate and normalise one scenario value."""
+    if key in ("vehicle", "controller", "trajectory"):
+        return _string(value, source, key)
+    if key == "description":
+        return str(value or "")
+    if key == "nav":
+        return _choice(value, NAV_MODES, source, key)
+    if key == "clock":
+        return _choice(value, CLOCK_MODES, source, key)
+    if key == "tether":
+        return _choice(value, TETHER_MODELS, source, key)
+    if key in ("rate", "step_timeout", "current_time_constant"):
+        return _float(value, source, key, low=0.0, low_inclusive=False)
+    if key in ("duration", "current_sigma"):
+        return _float(value, source, key, low=0.0)
+    if key == "initial_yaw_deg":
+        return _float(value, source, key)
+    if key == "seed":
+        if isinstance(value, bool) or not isinstance(value, int) or value < 0:
+            raise ScenarioError(f"{_where(source, key)} must be an integer >= 0, got {value!r}")
+        return value
+    if key in ("initial_position_ned", "current_ned", "tether_anchor_ned"):
+        return _vector3(value, source, key)
+    if key in ("position_fix", "report"):
+        if not isinstance(value, bool):
+            raise ScenarioError(f"{_where(source, key)} must be true or false, got {value!r}")
+        return value
+    if key == "record":
+        return None if value in (None, "") else str(value)
+    if key == "trajectory_params":
+        if not isinstance(value, Mapping):
+            raise ScenarioError(f"{_where(source, key)} must be a mapping, got {value!r}")
+        return dict(value)
+    if key == "node_parameters":
+        if not isinstance(value, Mapping):
+            raise ScenarioError(f"{_where(source, key)} must be a mapping node -> parameters")
+        out = {}
+        for node, params in value.items():
+            if node not in NODES:
+                raise ScenarioError(f"{_where(source, key)}: unknown node '{node}' "
+                                    f"(known: {NODES})")
+            if not isinstance(params, Mapping):
+                raise ScenarioError(f"{_where(source, key)}: '{node}' must map parameters")
+            out[node] = dict(params)
+        return out
+    raise ScenarioError(f"{source}: unknown key '{key}' (known: {sorted(_FILE_KEYS)})")
+
+
+def resolve_scenario_path(name_or_path: str | Path) -> Path:
+    """Path of a shipped scenario name (``sphere``) or of a YAML file."""
+    text = str(name_or_path)
+    path = Path(text)
+    if path.suffix in (".yaml", ".yml") or path.exists():
+        if not path.is_file():
+            raise ScenarioError(f"scenario file {path} does not exist")
+        return path
+    candidate = SCENARIOS_DIR / f"{text}.yaml"
+    if not candidate.is_file():
+        raise ScenarioError(f"unknown scenario '{text}'; shipped scenarios: "
+                            f"{', '.join(shipped_scenarios())} (or give a YAML path)")
+    return candidate
+
+
+def shipped_scenarios() -> list[str]:
+    """Names of the scenario files shipped in ``auv_bringup_scripts/scenarios``."""
+    return sorted(p.stem for p in SCENARIOS_DIR.glob("*.yaml"))
+
+
+def parse_scenario(data: Any, *, name: str, source: str = "<scenario>",
+                   variant: str | None = None) -> Scenario:
+    """Validate a scenario mapping (optionally applying one of its ``variants``)."""
+    if not isinstance(data, Mapping):
+        raise ScenarioError(f"{source}: a scenario must be a YAML mapping")
+    data = dict(data)
+    unknown = sorted(set(data) - _FILE_KEYS)
+    if unknown:
+        raise ScenarioError(f"{source}: unknown key(s) {unknown} (known: {sorted(_FILE_KEYS)})")
+    variants = data.pop("variants", None) or {}
+    default_variant = data.pop("default_variant", None)
+    if not isinstance(variants, Mapping):
+        raise ScenarioError(f"{_where(source, 'variants')} must map names to overrides")
+    variants = {str(k): v for k, v in variants.items()}
+    chosen = variant if variant is not None else (
+        None if default_variant is None else str(default_variant))
+    if chosen is not None:
+        if chosen not in variants:
+            raise ScenarioError(f"{source}: unknown variant '{chosen}' "
+                                f"(variants: {', '.join(variants) or 'none'})")
+        overrides = variants[chosen]
+        if not isinstance(overrides, Mapping):
+            raise ScenarioError(f"{_where(source, 'variants')}: '{chosen}' must be a mapping")
+        data.update(overrides)
+        name = f"{name}:{chosen}"
+    for key in _REQUIRED:
+        if key not in data:
+            raise ScenarioError(f"{source}: missing required key '{key}'")
+    values = {key: _check_value(key, value, source) for key, value in data.items()}
+    return Scenario(name=name, source=source, **values)
+
+
+def load_scenario(spec: str | Path) -> Scenario:
+    """Load ``NAME``, ``NAME:VARIANT`` or a YAML path (``PATH:VARIANT`` too)."""
+    text = str(spec)
+    variant = None
+    base = text
+    if ":" in text and not Path(text).exists():
+        base, variant = text.rsplit(":", 1)
+    path = resolve_scenario_path(base)
+    try:
+        data = yaml.safe_load(path.read_text())
+    except yaml.YAMLError as exc:
+        raise ScenarioError(f"{path}: not valid YAML ({exc})") from exc
+    return parse_scenario(data, name=path.stem, source=str(path), variant=variant)
+
+
+def apply_overrides(scenario: Scenario, **overrides: Any) -> Scenario:
+    """A new scenario with the given keys replaced (``None`` values are ignored)."""
+    source = "command line"
+    values = {}
+    for key, value in overrides.items():
+        if value is None:
+            continue
+        if key not in _FIELDS or key in ("name", "source"):
+            raise ScenarioError(f"{source}: unknown scenario key '{key}'")
+        values[key] = _check_value(key, value, source)
+    return dataclasses.replace(scenario, **values)

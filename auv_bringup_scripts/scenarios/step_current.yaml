@@ -1,0 +1,29 @@
+# Paper 001: the depth/heading step in a sea current of 0.5, 1.0 or 1.5 m/s, with the tether.
+# Choose the speed with a variant: auv-bringup step_current:1.5 (default 0.5).
+description: auvdh + SMC step (paper 001) in a northward sea current, EKF navigation, tether
+vehicle: auvdh                  # vehicle name (auv_dynamics/vehicles) or YAML path
+controller: smc                 # nftsmc | ftsmc | smc | pid
+trajectory: step                # trajectory scenario of auv_control.trajectories
+trajectory_params: {}           # parameters of that trajectory (defaults: depth 5 m, yaw_deg 45)
+nav: ekf                        # ekf (IMU + DVL + depth, as paper 001) | ground_truth
+clock: lockstep                 # lockstep (plant owns /clock, as fast as the graph goes) | real
+rate: 100.0                     # Hz, control rate = plant step rate (default 100)
+duration: 60.0                  # s of simulated time, 0 = until Ctrl-C (default 60)
+seed: 0                         # seed of sensor noise and current (default 0)
+initial_position_ned: [0.0, 0.0, 0.0]  # m NED, start position (default origin)
+initial_yaw_deg: 0.0            # deg, initial heading (default 0)
+current_ned: [0.5, 0.0, 0.0]    # m/s NED, mean current; the variants below replace it
+current_sigma: 0.05             # m/s, std of the slowly varying current part (default 0: constant)
+current_time_constant: 120.0    # s, correlation time of that part (default 300)
+tether: surrogate               # off | surrogate (10-neuron net of paper 001) | bvp (catenary BVP)
+tether_anchor_ned: [0.0, 0.0, 0.0]  # m NED, surface end of the 50 m tether (default origin)
+position_fix: false             # publish USBL-like position fixes (default false)
+step_timeout: 2.0               # s wall clock, lockstep wait per step before going on (default 2)
+record: null                    # bag directory to record to, null = no bag (default null)
+report: false                   # write a report from the bag at the end (default false)
+node_parameters: {}             # extra ROS parameters per node, e.g. {controller: {gain: 1.0}}
+default_variant: "0.5"          # variant used when none is given after the name
+variants:                       # name -> overrides of the keys above (paper 001's three speeds)
+  "0.5": {current_ned: [0.5, 0.0, 0.0]}   # m/s northward
+  "1.0": {current_ned: [1.0, 0.0, 0.0]}   # m/s northward
+  "1.5": {current_ned: [1.5, 0.0, 0.0]}   # m/s northward (beyond the ROV's surge thrust)
