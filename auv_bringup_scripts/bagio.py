@@ -20,6 +20,7 @@ import io
 import os
 import shutil
 import struct
+import tempfile
 import time
 from collections.abc import Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field, replace
@@ -333,6 +334,12 @@ def check_target(path: str | Path, *, min_free_bytes: int = 0) -> Path:
         parent = parent.parent
     if not parent.is_dir() or not os.access(parent, os.W_OK | os.X_OK):
         raise BagError(f"cannot write bag {path}: {parent} is not a writable directory")
+    try:  # permissions alone do not show a read-only mount (or root's view of one)
+        with tempfile.TemporaryFile(dir=parent):
+            pass
+    except OSError as exc:
+        raise BagError(f"cannot write bag {path}: {parent} is not writable "
+                       f"({exc.strerror or exc})") from exc
     free = shutil.disk_usage(parent).free
     if free < min_free_bytes:
         raise BagError(f"cannot write bag {path}: only {free / 1e6:.1f} MB free on its file "

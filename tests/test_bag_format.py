@@ -1,0 +1,249 @@
+"""Bags written by bagio read back with rosbags and with the mcap library.
+
+:func:`check_bag_format` is also used on the recorder's bags (tests/test_record.py).
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+from geometry_msgs.msg import WrenchStamped
+from mcap.reader import make_reader
+from nav_msgs.msg import Odometry
+from rclpy.serialization import deserialize_message, serialize_message
+from rosbags.rosbag2 import Reader as RosbagsReader
+from sensor_msgs.msg import JointState
+from std_msgs.msg import String
+
+from auv_bringup_scripts import bagio
+from auv_bringup_scripts.bagio import BagError, BagReader, BagWriter, QosRecord, TopicInfo
+from auv_bringup_scripts.record import message_class
+
+LATCHED = QosRecord(depth=1, durability="transient_local")
+BEST_EFFORT = QosRecord(depth=5, reliability="best_effort")
+
+
+def check_bag_format(path: Path, expected_counts: dict[str, int] | None = None) -> dict:
+    """Assert ``path`` is a complete rosbag2 v9 MCAP bag; return its metadata.yaml content.
+
+    Checks metadata.yaml (version, storage, distro, files, counts, QoS, hashes),
+    the MCAP header profile, schema and message encodings, channel metadata,
+    the summary statistics, that rosbags reads the same counts and that every
+    message decodes (rclpy) to the recorded type.
+    """
+    meta = yaml.safe_load((path / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
+    assert meta["version"] == 9
+    assert meta["storage_identifier"] == "mcap"
+    assert meta["ros_distro"] == "jazzy"
+    assert meta["compression_mode"] == "" and meta["compression_format"] == ""
+    mcap_name = f"{path.name}_0.mcap"
+    assert meta["relative_file_paths"] == [mcap_name]
+    assert meta["files"][0]["path"] == mcap_name
+    meta_counts = {t["topic_metadata"]["name"]: t["message_count"]
+                   for t in meta["topics_with_message_count"]}
+    assert meta["message_count"] == sum(meta_counts.values())
+    assert meta["files"][0]["message_count"] == meta["message_count"]
+    store = bagio.typestore()
+    types = {}
+    for entry in meta["topics_with_message_count"]:
+        topic = entry["topic_metadata"]
+        assert topic["serialization_format"] == "cdr"
+        assert topic["type_description_hash"] == store.hash_rihs01(topic["type"])
+        assert isinstance(topic["offered_qos_profiles"], list)
+        for qos in topic["offered_qos_profiles"]:
+            assert set(qos) == {"history", "depth", "reliability", "durability", "deadline",
+                                "lifespan", "liveliness", "liveliness_lease_duration",
+                                "avoid_ros_namespace_conventions"}
+            assert set(qos["deadline"]) == {"sec", "nsec"}
+        types[topic["name"]] = topic["type"]
+    if expected_counts is not None:
+        assert meta_counts == expected_counts
+
+    with open(path / mcap_name, "rb") as handle:
+        reader = make_reader(handle)
+        assert reader.get_header().profile == "ros2"
+        summary = reader.get_summary()
+        assert summary is not None, "MCAP summary missing"
+        for channel in summary.channels.values():
+            schema = summary.schemas[channel.schema_id]
+            assert channel.message_encoding == "cdr"
+            assert schema.encoding == "ros2msg"
+            assert schema.name == types[channel.topic]
+            assert channel.metadata["topic_type_hash"] == store.hash_rihs01(schema.name)
+            assert isinstance(yaml.safe_load(channel.metadata["offered_qos_profiles"]) or [],
+                              list)
+        stats = {summary.channels[cid].topic: n
+                 for cid, n in summary.statistics.channel_message_counts.items()}
+        assert {t: stats.get(t, 0) for t in meta_counts} == meta_counts
+        rosbag2_meta = {m.name: m.metadata for m in reader.iter_metadata()}
+        assert rosbag2_meta["rosbag2"]["ROS_DISTRO"] == "jazzy"
+        decoded = dict.fromkeys(meta_counts, 0)
+        for schema, channel, message in reader.iter_messages():
+            msg = deserialize_message(message.data, message_class(schema.name))
+            assert type(msg).__name__ == schema.name.split("/")[-1]
+            decoded[channel.topic] += 1
+        assert decoded == meta_counts
+
+    with RosbagsReader(path) as bag:
+        assert bag.message_count == meta["message_count"]
+        assert {c.topic: c.msgcount for c in bag.connections} == meta_counts
+        assert {c.topic: c.msgtype for c in bag.connections} == types
+        for connection, _, data in bag.messages():
+            bagio.deserialize(data, connection.msgtype)
+    return meta
+
+
+def _odometry(i: int) -> Odometry:
+    msg = Odometry()
+    msg.header.frame_id = "map"
+    msg.header.stamp.sec = i
+    msg.pose.pose.position.x = float(i)
+    msg.pose.pose.orientation.w = 1.0
+    return msg
+
+
+def write_sample(path: Path, n: int = 500, **kwargs) -> dict[str, int]:
+    """A bag with four types and three QoS kinds; returns the counts written."""
+    with BagWriter(path, chunk_size=4096, **kwargs) as bag:
+        bag.add_topic(TopicInfo("/odom", "nav_msgs/msg/Odometry", offered_qos_profiles=(
+            QosRecord(),)))
+        bag.add_topic(TopicInfo("/plan", "std_msgs/msg/String", offered_qos_profiles=(LATCHED,)))
+        bag.add_topic(TopicInfo("/thrusters", "sensor_msgs/msg/JointState",
+                                offered_qos_profiles=(BEST_EFFORT, QosRecord())))
+        bag.add_topic(TopicInfo("/wrench", "geometry_msgs/msg/WrenchStamped"))
+        t0 = 1_700_000_000_000_000_000
+        bag.write("/plan", t0, serialize_message(String(data="plan")))
+        for i in range(n):
+            bag.write("/odom", t0 + i * 1_000_000, serialize_message(_odometry(i)))
+            if i % 5 == 0:
+                js = JointState(name=["a", "b"], effort=[float(i), -float(i)])
+                bag.write("/thrusters", t0 + i * 1_000_000 + 1, serialize_message(js))
+        return bag.counts()
+
+
+def test_written_bag_reads_back_with_rosbags_and_mcap(tmp_path: Path) -> None:
+    bag = tmp_path / "sample"
+    counts = write_sample(bag)
+    assert counts == {"/odom": 500, "/plan": 1, "/thrusters": 100, "/wrench": 0}
+    meta = check_bag_format(bag, counts)
+    topics = {t["topic_metadata"]["name"]: t["topic_metadata"]
+              for t in meta["topics_with_message_count"]}
+    plan_qos = topics["/plan"]["offered_qos_profiles"][0]
+    assert plan_qos["durability"] == "transient_local" and plan_qos["depth"] == 1
+    assert [q["reliability"] for q in topics["/thrusters"]["offered_qos_profiles"]] == [
+        "best_effort", "reliable"]
+    assert topics["/odom"]["offered_qos_profiles"][0]["deadline"] == {
+        "sec": 9223372036, "nsec": 854775807}
+    assert meta["duration"]["nanoseconds"] == 499 * 1_000_000  # last odometry - plan
+    assert meta["starting_time"]["nanoseconds_since_epoch"] == 1_700_000_000_000_000_000
+
+
+def test_lz4_chunks_read_back(tmp_path: Path) -> None:
+    bag = tmp_path / "compressed"
+    counts = write_sample(bag, compression="lz4")
+    check_bag_format(bag, counts)
+
+
+def test_messages_and_qos_round_trip_through_bagreader(tmp_path: Path) -> None:
+    bag = tmp_path / "sample"
+    write_sample(bag, n=50)
+    reader = BagReader(bag, strict=True)
+    topics = reader.topics()
+    assert topics["/thrusters"].offered_qos_profiles == (BEST_EFFORT, QosRecord())
+    assert topics["/plan"].offered_qos_profiles == (LATCHED,)
+    odom = [reader.deserialize(m) for m in reader.messages(["/odom"])]
+    assert [m.pose.pose.position.x for m in odom] == [float(i) for i in range(50)]
+    streams = bagio.read_streams(bag, ["/thrusters"])
+    np.testing.assert_allclose(streams["/thrusters"][3][1].effort, [15.0, -15.0])
+    assert bagio.bag_info(bag)["message_count"] == 50 + 1 + 10
+
+
+def test_metadata_yaml_is_valid_while_recording(tmp_path: Path) -> None:
+    bag = tmp_path / "open"
+    writer = BagWriter(bag, chunk_size=1024).open()
+    meta = yaml.safe_load((bag / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
+    assert meta["message_count"] == 0 and meta["version"] == 9
+    writer.add_topic(TopicInfo("/odom", "nav_msgs/msg/Odometry"))
+    for i in range(20):
+        writer.write("/odom", 1000 + i, serialize_message(_odometry(i)))
+    writer.flush(metadata=True)
+    meta = yaml.safe_load((bag / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
+    assert meta["message_count"] == 20
+    # an unclosed bag (what a SIGKILL leaves) is readable up to the flushed chunk
+    reader = BagReader(bag)
+    assert reader.topics()["/odom"].message_count == 20
+    assert reader.complete is False
+    with pytest.raises(BagError, match="truncated"):
+        BagReader(bag, strict=True).topics()
+    writer.close()
+    check_bag_format(bag, {"/odom": 20})
+
+
+def test_truncated_file_reads_complete_chunks_and_recovers(tmp_path: Path) -> None:
+    bag = tmp_path / "cut"
+    write_sample(bag, n=2000)
+    mcap = bag / "cut_0.mcap"
+    full = [m.data for m in BagReader(bag).messages(["/odom"])]
+    with open(mcap, "r+b") as handle:
+        handle.truncate(os.path.getsize(mcap) // 2)
+    partial = [m.data for m in BagReader(bag).messages(["/odom"])]
+    assert 0 < len(partial) < len(full)
+    assert partial == full[: len(partial)]  # a prefix, every message intact
+    counts = bagio.recover_bag(bag)
+    assert counts["/odom"] == len(partial)
+    check_bag_format(bag, counts)
+
+
+def test_custom_message_type_from_share_directory(tmp_path: Path, monkeypatch) -> None:
+    share = tmp_path / "prefix" / "share" / "my_msgs" / "msg"
+    share.mkdir(parents=True)
+    (share / "Ping.msg").write_text("std_msgs/Header header\nuint32 seq\nPong[] pongs\n")
+    (share / "Pong.msg").write_text("float64 value  # m\nint8 KIND=3\n")
+    monkeypatch.setenv("AMENT_PREFIX_PATH", str(tmp_path / "prefix"))
+    text, digest = bagio.message_definition("my_msgs/msg/Ping")
+    assert "MSG: my_msgs/Pong" in text and "MSG: std_msgs/Header" in text
+    assert digest.startswith("RIHS01_") and len(digest) == 7 + 64
+
+
+@pytest.mark.parametrize("setup, message", [
+    ("nonempty", "not empty"),
+    ("file", "not a directory"),
+    ("under_file", "not a writable directory"),
+    ("readonly_fs", "not writable"),
+])
+def test_unusable_targets_are_refused_before_writing(tmp_path: Path, setup: str,
+                                                     message: str) -> None:
+    target = {"nonempty": tmp_path / "full", "file": tmp_path / "plain",
+              "under_file": tmp_path / "plain" / "bag", "readonly_fs": Path("/sys/auv_bag")}[setup]
+    if setup == "nonempty":
+        target.mkdir()
+        (target / "other.txt").write_text("x")
+    if setup in ("file", "under_file"):
+        (tmp_path / "plain").write_text("x")
+    with pytest.raises(BagError, match=message):
+        BagWriter(target).open()
+
+
+def test_too_little_disk_space_is_refused(tmp_path: Path) -> None:
+    free = shutil.disk_usage(tmp_path).free
+    with pytest.raises(BagError, match="MB free"):
+        BagWriter(tmp_path / "bag", min_free_bytes=free * 2).open()
+    assert not (tmp_path / "bag").exists()
+    writer = BagWriter(tmp_path / "bag2", min_free_bytes=0).open()
+    writer.min_free_bytes = free * 8  # the disk "fills up" while recording
+    with pytest.raises(BagError, match="nearly full"):
+        writer.flush(metadata=True)
+    writer.close()
+
+
+def test_empty_existing_directory_is_accepted(tmp_path: Path) -> None:
+    (tmp_path / "bag").mkdir()
+    with BagWriter(tmp_path / "bag") as bag:
+        bag.add_topic(TopicInfo("/w", "geometry_msgs/msg/WrenchStamped"))
+        bag.write("/w", 5, serialize_message(WrenchStamped()))
+    check_bag_format(tmp_path / "bag", {"/w": 1})
