@@ -543,6 +543,8 @@ def _run_graph(scenario: Scenario, names: list[str], env: dict[str, str], domain
               f"{scenario.trajectory}, nav {scenario.nav}, clock {scenario.clock}, "
               f"{scenario.rate:g} Hz, duration "
               f"{'until Ctrl-C' if scenario.duration == 0 else f'{scenario.duration:g} s'}")
+    if scenario.description:
+        graph.say(scenario.description)
     graph.say(f"ROS_DOMAIN_ID={domain} ROS_AUTOMATIC_DISCOVERY_RANGE={args.discovery_range}; "
               f"logs in {log_dir}")
     monitor = Monitor(lockstep and has_plant, feedback)

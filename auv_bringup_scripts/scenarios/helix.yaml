@@ -1,5 +1,5 @@
 # UUV Simulator benchmark: helix of radius 4 m, one turn, 4 m descent in 60 s.
-description: vectored8 + NFTSMC on a 4 m helix (1 turn, 4 m descent in 60 s), lockstep
+description: vectored8 + NFTSMC on a 4 m helix (1 turn, 4 m descent in 60 s), lockstep  # shown when the run starts
 vehicle: vectored8              # vehicle name (auv_dynamics/vehicles) or YAML path
 controller: nftsmc              # nftsmc | ftsmc | smc | pid
 trajectory: helix               # trajectory scenario of auv_control.trajectories

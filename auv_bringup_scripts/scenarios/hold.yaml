@@ -1,5 +1,5 @@
 # Station keeping at 2 m depth; waits for setpoints and waypoints sent with `ros2 topic pub`.
-description: auvdh + SMC holding 2 m depth, in real time, commanded on setpoint / waypoints
+description: auvdh + SMC holding 2 m depth, in real time, commanded on setpoint / waypoints  # shown when the run starts
 vehicle: auvdh                  # vehicle name (auv_dynamics/vehicles) or YAML path
 controller: smc                 # nftsmc | ftsmc | smc | pid
 trajectory: hold                # hold the initial pose until a setpoint or waypoints arrive

@@ -1,5 +1,5 @@
 # Paper 000: the 8-thruster vectored AUV follows the sphere contour (eq. 23) with the NFTSMC.
-description: vectored8 + NFTSMC on the sphere contour of paper 000 (eq. 23), lockstep
+description: vectored8 + NFTSMC on the sphere contour of paper 000 (eq. 23), lockstep  # shown when the run starts
 vehicle: vectored8              # vehicle name (auv_dynamics/vehicles) or YAML path
 controller: nftsmc              # nftsmc | ftsmc | smc | pid
 trajectory: sphere              # trajectory scenario of auv_control.trajectories

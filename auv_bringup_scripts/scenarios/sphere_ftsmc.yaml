@@ -1,5 +1,5 @@
 # Paper 000: the same sphere contour with the FTSMC on the Euler model, for comparison.
-description: vectored8 + FTSMC (Euler model) on the sphere contour of paper 000, lockstep
+description: vectored8 + FTSMC (Euler model) on the sphere contour of paper 000, lockstep  # shown when the run starts
 vehicle: vectored8              # vehicle name (auv_dynamics/vehicles) or YAML path
 controller: ftsmc               # nftsmc | ftsmc | smc | pid
 trajectory: sphere              # trajectory scenario of auv_control.trajectories

@@ -1,5 +1,5 @@
 # Paper 001: the AUVDH ROV dives to 5 m and turns to 45 deg with the boundary-layer SMC.
-description: auvdh + SMC, smoothed step to 5 m depth and 45 deg heading (paper 001), lockstep
+description: auvdh + SMC, smoothed step to 5 m depth and 45 deg heading (paper 001), lockstep  # shown when the run starts
 vehicle: auvdh                  # vehicle name (auv_dynamics/vehicles) or YAML path
 controller: smc                 # nftsmc | ftsmc | smc | pid
 trajectory: step                # trajectory scenario of auv_control.trajectories (step_y: also y = 3 m)

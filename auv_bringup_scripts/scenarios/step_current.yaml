@@ -1,6 +1,6 @@
 # Paper 001: the depth/heading step in a sea current of 0.5, 1.0 or 1.5 m/s, with the tether.
 # Choose the speed with a variant: auv-bringup step_current:1.5 (default 0.5).
-description: auvdh + SMC step (paper 001) in a northward sea current, EKF navigation, tether
+description: auvdh + SMC step (paper 001) in a northward sea current, EKF navigation, tether  # shown when the run starts
 vehicle: auvdh                  # vehicle name (auv_dynamics/vehicles) or YAML path
 controller: smc                 # nftsmc | ftsmc | smc | pid
 trajectory: step                # trajectory scenario of auv_control.trajectories

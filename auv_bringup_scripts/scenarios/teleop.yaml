@@ -1,5 +1,5 @@
 # Manual driving: cmd_vel (geometry_msgs/Twist, body FLU) from a keyboard or joystick teleop.
-description: auvdh driven by cmd_vel (manual mode of the controller), real time
+description: auvdh driven by cmd_vel (manual mode of the controller), real time  # shown when the run starts
 vehicle: auvdh                  # vehicle name (auv_dynamics/vehicles) or YAML path
 controller: smc                 # nftsmc | ftsmc | smc | pid
 trajectory: hold                # the plan the controller returns to when cmd_vel stops

@@ -1,0 +1,213 @@
+"""Tests of the scenario files and of ``auv-bringup`` as a process (plant-only graphs)."""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+import signal
+import subprocess
+import time
+from pathlib import Path
+
+import pytest
+import yaml
+from rosgraph import executable, wait_until
+
+from auv_bringup_scripts import bringup
+from auv_bringup_scripts.scenario import (
+    SCENARIOS_DIR,
+    ScenarioError,
+    apply_overrides,
+    load_scenario,
+    shipped_scenarios,
+)
+
+REQUIRED = {"sphere", "sphere_ftsmc", "step", "step_current", "helix", "teleop", "hold"}
+
+
+# ----------------------------------------------------------------- scenario files
+def test_the_seed_scenarios_are_shipped_and_load() -> None:
+    assert REQUIRED <= set(shipped_scenarios())
+    for name in shipped_scenarios():
+        s = load_scenario(name)
+        assert s.vehicle and s.controller and s.trajectory
+    sphere = load_scenario("sphere")
+    assert (sphere.vehicle, sphere.controller, sphere.trajectory) == ("vectored8", "nftsmc",
+                                                                     "sphere")
+    assert load_scenario("sphere_ftsmc").controller == "ftsmc"
+    step = load_scenario("step")
+    assert (step.vehicle, step.controller, step.trajectory) == ("auvdh", "smc", "step")
+
+
+@pytest.mark.parametrize("name", sorted(REQUIRED))
+def test_every_key_of_a_shipped_file_is_commented(name: str) -> None:
+    for number, line in enumerate((SCENARIOS_DIR / f"{name}.yaml").read_text().splitlines(), 1):
+        if re.match(r"^\s*[\w\"'.]+\s*:", line):
+            assert "#" in line, f"{name}.yaml line {number} has no comment: {line!r}"
+
+
+def test_step_current_variants_select_the_papers_speeds() -> None:
+    assert load_scenario("step_current").current_ned == (0.5, 0.0, 0.0)
+    for speed in ("0.5", "1.0", "1.5"):
+        s = load_scenario(f"step_current:{speed}")
+        assert s.current_ned == (float(speed), 0.0, 0.0)
+        assert s.name == f"step_current:{speed}"
+    with pytest.raises(ScenarioError, match="unknown variant '2.0'"):
+        load_scenario("step_current:2.0")
+
+
+def _write(tmp_path: Path, data: dict) -> Path:
+    path = tmp_path / "s.yaml"
+    path.write_text(yaml.safe_dump(data))
+    return path
+
+
+@pytest.mark.parametrize("change, match", [
+    ({"colour": "red"}, "unknown key"),
+    ({"nav": "gps"}, "'nav'"),
+    ({"clock": "fast"}, "'clock'"),
+    ({"rate": 0}, "'rate'"),
+    ({"duration": -1}, "'duration'"),
+    ({"current_ned": [1, 2]}, "'current_ned'"),
+    ({"seed": 1.5}, "'seed'"),
+    ({"node_parameters": {"bogus": {}}}, "unknown node 'bogus'"),
+])
+def test_bad_files_are_refused_naming_the_key(tmp_path: Path, change: dict, match: str) -> None:
+    data = {"vehicle": "auvdh", "controller": "smc", "trajectory": "step", **change}
+    path = _write(tmp_path, data)
+    with pytest.raises(ScenarioError, match=match) as info:
+        load_scenario(path)
+    assert str(path) in str(info.value)
+
+
+def test_missing_required_key_and_unknown_name(tmp_path: Path) -> None:
+    with pytest.raises(ScenarioError, match="missing required key 'controller'"):
+        load_scenario(_write(tmp_path, {"vehicle": "auvdh", "trajectory": "step"}))
+    with pytest.raises(ScenarioError, match="shipped scenarios"):
+        load_scenario("no_such_scenario")
+
+
+def test_overrides_replace_and_validate() -> None:
+    s = load_scenario("step")
+    t = apply_overrides(s, duration=5.0, current_ned="0.5,-1,0", clock="real", seed=None)
+    assert t.duration == 5.0 and t.current_ned == (0.5, -1.0, 0.0) and t.clock == "real"
+    assert t.seed == s.seed and s.duration == 60.0  # the original is untouched
+    with pytest.raises(ScenarioError, match="command line"):
+        apply_overrides(s, nav="dead_reckoning")
+
+
+# ------------------------------------------------------------------ node commands
+def _params(argv: list[str]) -> dict[str, str]:
+    out = {}
+    for i, a in enumerate(argv):
+        if a == "-p":
+            key, value = argv[i + 1].split(":=", 1)
+            out[key] = value
+    return out
+
+
+def test_node_command_lines_follow_the_contract() -> None:
+    s = apply_overrides(load_scenario("step"), tether="off", nav="ground_truth")
+    plant = _params(bringup.node_argv(s, "plant"))
+    assert "use_sim_time" not in plant  # the plant owns /clock
+    assert yaml.safe_load(plant["tether_model"]) == "off"  # quoted: YAML would read a bool
+    assert yaml.safe_load(plant["rate"]) == 100.0 and "." in plant["rate"]
+    assert yaml.safe_load(plant["initial_position_ned"]) == [0.0, 0.0, 0.0]
+    assert isinstance(yaml.safe_load(plant["seed"]), int)
+    ctrl_argv = bringup.node_argv(s, "controller")
+    ctrl = _params(ctrl_argv)
+    assert ctrl["use_sim_time"] == "true"
+    assert ctrl["odometry_topic"] == "ground_truth/odometry"
+    assert "__ns:=/auv" in ctrl_argv
+    traj_argv = bringup.node_argv(s, "trajectory")
+    assert "odometry:=ground_truth/odometry" in traj_argv
+    ekf_nav = apply_overrides(s, nav="ekf")
+    assert _params(bringup.node_argv(ekf_nav, "controller"))["odometry_topic"] == "odometry"
+    assert bringup.selected_nodes(ekf_nav, no_plant=False, only=None, exclude=[]) == [
+        "trajectory", "controller", "allocator", "ekf", "plant"]
+    assert bringup.selected_nodes(s, no_plant=True, only=None, exclude=["trajectory"]) == [
+        "controller", "allocator"]
+    real = apply_overrides(s, clock="real")
+    assert "use_sim_time" not in _params(bringup.node_argv(real, "controller"))
+
+
+# ------------------------------------------------------------------ processes
+def _plant_only_scenario(tmp_path: Path, **extra) -> Path:
+    data = yaml.safe_load((SCENARIOS_DIR / "step.yaml").read_text())
+    data.update(step_timeout=0.01, node_parameters={"plant": {
+        "startup_timeout": 0.0, "thruster_dynamics": False}}, **extra)
+    path = tmp_path / "plant_only.yaml"
+    path.write_text(yaml.safe_dump(data))
+    return path
+
+
+def _bringup(processes, ros_domain: int, tmp_path: Path, *extra: str,
+             name: str = "bringup") -> subprocess.Popen:
+    argv = [executable("auv-bringup"), str(_plant_only_scenario(tmp_path)), "--only", "plant",
+            "--domain-id", str(ros_domain), "--log-dir", str(tmp_path / "logs"), *extra]
+    return processes.start(name, argv)
+
+
+def _pids(tmp_path: Path) -> dict[str, int]:
+    path = tmp_path / "logs" / "pids.json"
+    return json.loads(path.read_text()) if path.exists() else {}
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    with open(f"/proc/{pid}/stat") as f:  # a zombie is dead
+        return f.read().split(")")[-1].split()[0] != "Z"
+
+
+def test_runs_for_the_duration_and_stops_its_children(processes, ros_domain,
+                                                      tmp_path: Path) -> None:
+    proc = _bringup(processes, ros_domain, tmp_path, "--duration", "1.0")
+    assert proc.wait(60) == 0, processes.log("bringup")
+    log = processes.log("bringup")
+    assert "done: " in log and "logs: " in log
+    assert "t_sim" in log  # progress lines
+    plant = _pids(tmp_path)["plant"]
+    assert not _alive(plant)
+    assert "done: 1.000 s simulated" in (tmp_path / "logs" / "plant.log").read_text()
+
+
+def test_a_dead_node_is_named_and_the_exit_code_is_non_zero(processes, ros_domain,
+                                                            tmp_path: Path) -> None:
+    proc = _bringup(processes, ros_domain, tmp_path, "--duration", "0", "--clock", "real")
+    wait_until(lambda: "plant" in _pids(tmp_path) and "all nodes up" in processes.log("bringup"),
+               30.0, what="plant started")
+    os.kill(_pids(tmp_path)["plant"], signal.SIGKILL)
+    assert proc.wait(30) == 1
+    log = processes.log("bringup")
+    assert "node 'plant' died (exit code -9)" in log
+    assert "node(s) died: plant" in log
+
+
+def test_ctrl_c_stops_everything_cleanly(processes, ros_domain, tmp_path: Path) -> None:
+    proc = _bringup(processes, ros_domain, tmp_path, "--duration", "0", "--clock", "real")
+    wait_until(lambda: "all nodes up" in processes.log("bringup"), 30.0, what="graph up")
+    plant = _pids(tmp_path)["plant"]
+    time.sleep(0.5)
+    os.killpg(proc.pid, signal.SIGINT)  # what a terminal's Ctrl-C does
+    assert proc.wait(30) == 0, processes.log("bringup")
+    assert not _alive(plant)
+
+
+def test_children_die_with_a_killed_bringup(processes, ros_domain, tmp_path: Path) -> None:
+    proc = _bringup(processes, ros_domain, tmp_path, "--duration", "0", "--clock", "real")
+    wait_until(lambda: "all nodes up" in processes.log("bringup"), 30.0, what="graph up")
+    plant = _pids(tmp_path)["plant"]
+    proc.send_signal(signal.SIGKILL)  # no handler can run: the parent-death signal acts
+    proc.wait(10)
+    wait_until(lambda: not _alive(plant), 15.0, what="the orphaned plant to stop")
+
+
+def test_bad_scenario_exits_2_with_the_reason(tmp_path: Path) -> None:
+    result = subprocess.run([executable("auv-bringup"), "no_such_scenario"],
+                            capture_output=True, text=True, timeout=60, check=False)
+    assert result.returncode == 2
+    assert "unknown scenario 'no_such_scenario'" in result.stderr
