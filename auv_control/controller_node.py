@@ -1,0 +1,251 @@
+"""ROS 2 node ``controller``: odometry + reference plan -> ``wrench/command``.
+
+A thin adapter around :func:`auv_control.controllers.make_controller`:
+
+* ``odometry`` (nav_msgs/Odometry, topic name from the parameter
+  ``odometry_topic``): for **every** message one ``wrench/command``
+  (geometry_msgs/WrenchStamped, ``base_link`` FLU) is published with the
+  odometry's header stamp copied (the lockstep chain waits for that stamp).
+  The plan is sampled at ``odometry stamp - plan stamp``. A message that cannot
+  be used (NaN, a frame other than ``map``, a non-unit quaternion) gives a zero
+  wrench with its stamp and a diagnostic.
+* ``reference`` (trajectory_msgs/MultiDOFJointTrajectory, latched): the plan.
+  Until one arrives the controller holds the first odometry pose.
+* ``cmd_vel`` (geometry_msgs/Twist, FLU): in ``mode: manual`` it is tracked as a
+  body velocity reference (:class:`~auv_control.controllers.manual.ManualReference`)
+  while it keeps coming (``cmd_vel_timeout``); then the last pose is held.
+* stale odometry (no message for ``stale_timeout`` on the node clock, sim time
+  aware): a zero wrench and an ERROR on ``/diagnostics`` every check period.
+* ``/diagnostics``: mode, tracking error, sliding-variable norm, counters.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+import yaml
+from geometry_msgs.msg import Twist, WrenchStamped
+from nav_msgs.msg import Odometry
+from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor, SetParametersResult
+from rclpy.node import Node
+from trajectory_msgs.msg import MultiDOFJointTrajectory
+
+from auv_control.controllers import controller_names, make_controller
+from auv_control.controllers.manual import ManualReference
+from auv_control.metrics import attitude_error_angle
+from auv_control.reference import ReferenceSample, Trajectory, hold_sample
+from auv_dynamics.ros import convert
+from auv_dynamics.ros.diagnostics import Diagnostics
+from auv_dynamics.ros.node_main import run_node
+from auv_dynamics.ros.qos import COMMAND_QOS, LATCHED_QOS
+from auv_dynamics.vehicle import load_vehicle
+
+#: DiagnosticStatus levels as integers.
+OK, WARN, ERROR = 0, 1, 2
+MODES = ("auto", "manual")
+ZERO_WRENCH = np.zeros(6)
+
+
+def _descriptor(description: str, *, low: float | None = None, high: float | None = None,
+                read_only: bool = True) -> ParameterDescriptor:
+    d = ParameterDescriptor(description=description, read_only=read_only)
+    if low is not None and high is not None:
+        d.floating_point_range = [FloatingPointRange(from_value=float(low), to_value=float(high))]
+    return d
+
+
+def parse_mapping(text: str, what: str) -> dict[str, Any]:
+    """A YAML/JSON mapping given as a string parameter (empty: ``{}``)."""
+    if not text.strip():
+        return {}
+    try:
+        value = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        raise ValueError(f"parameter {what} is not valid YAML: {exc}") from exc
+    if not isinstance(value, dict):
+        raise ValueError(f"parameter {what} must be a mapping, got {text!r}")
+    return value
+
+
+class ControllerNode(Node):
+    """Tracks the reference plan (or ``cmd_vel`` in manual mode) from odometry."""
+
+    def __init__(self, **kwargs: Any) -> None:
+        kwargs.setdefault("namespace", "auv")
+        super().__init__("controller", **kwargs)
+        p = self._declare_parameters()
+        if p["mode"] not in MODES:
+            raise ValueError(f"parameter mode must be one of {MODES}, got '{p['mode']}'")
+        self.vehicle = load_vehicle(p["vehicle"])
+        gains: dict[str, Any] = parse_mapping(p["gain_overrides"], "gain_overrides")
+        if p["gains_set"]:
+            gains["set"] = p["gains_set"]
+        if p["gains_file"]:
+            gains["file"] = p["gains_file"]
+        self.controller = make_controller(
+            p["controller"], self.vehicle, gains=gains or None,
+            model_mismatch=parse_mapping(p["model_mismatch"], "model_mismatch") or None)
+        self.mode = p["mode"]
+        self.stale_timeout = p["stale_timeout"]
+        self.cmd_vel_timeout = p["cmd_vel_timeout"]
+        self.plan: Trajectory | None = None
+        self.plan_start_ns = 0
+        self.hold: ReferenceSample | None = None
+        self.manual: ManualReference | None = None
+        self.cmd_vel = np.zeros(6)
+        self.cmd_vel_ns: int | None = None
+        self.last_odometry_ns: int | None = None  # node clock at the last odometry
+        self.last_error = (math.nan, math.nan)
+        self.counts = {"odometry": 0, "wrench": 0, "rejected": 0, "plans": 0, "stale": 0}
+        self.last_problem = ""
+        self.diag = Diagnostics(self)
+        self.pub_wrench = self.create_publisher(WrenchStamped, "wrench/command", COMMAND_QOS)
+        self.create_subscription(Odometry, p["odometry_topic"], self._on_odometry, COMMAND_QOS)
+        self.create_subscription(MultiDOFJointTrajectory, "reference", self._on_reference,
+                                 LATCHED_QOS)
+        self.create_subscription(Twist, "cmd_vel", self._on_cmd_vel, COMMAND_QOS)
+        self.add_on_set_parameters_callback(self._on_set_parameters)
+        self.create_timer(p["stale_check_period"], self._check_stale)
+        self.create_timer(p["diagnostics_period"], self._report)
+
+    def _declare_parameters(self) -> dict[str, Any]:
+        specs: list[tuple[str, Any, ParameterDescriptor]] = [
+            ("vehicle", "vectored8", _descriptor("shipped vehicle name or YAML path")),
+            ("controller", "nftsmc", _descriptor(
+                f"control law: one of {', '.join(controller_names())}")),
+            ("gains_set", "", _descriptor("gain set of the gains file (empty: its default)")),
+            ("gains_file", "", _descriptor(
+                "gains YAML file (empty: auv_control/gains/<vehicle>.yaml)")),
+            ("gain_overrides", "", _descriptor(
+                "gain overrides as a YAML mapping, e.g. '{k_s: 30}' (empty: none)")),
+            ("model_mismatch", "", _descriptor(
+                "factors on the controller's model terms, e.g. '{M: 1.2}' (empty: exact)")),
+            ("mode", "auto", _descriptor(
+                "auto: track the reference plan; manual: track cmd_vel (settable live)",
+                read_only=False)),
+            ("odometry_topic", "odometry", _descriptor(
+                "odometry topic (ground_truth/odometry without an EKF)")),
+            ("stale_timeout", 0.5, _descriptor(
+                "odometry older than this gives a zero wrench and an error [s]",
+                low=0.01, high=60.0)),
+            ("stale_check_period", 0.1, _descriptor("period of the stale-odometry check [s]",
+                                                    low=0.001, high=10.0)),
+            ("cmd_vel_timeout", 0.5, _descriptor(
+                "manual mode: a cmd_vel older than this counts as zero [s]", low=0.01,
+                high=60.0)),
+            ("diagnostics_period", 1.0, _descriptor("period of the status on /diagnostics [s]",
+                                                    low=0.01, high=60.0)),
+        ]
+        return {name: self.declare_parameter(name, default, desc).value
+                for name, default, desc in specs}
+
+    # ------------------------------------------------------------- callbacks
+    def _now_ns(self) -> int:
+        return self.get_clock().now().nanoseconds
+
+    def _on_set_parameters(self, params: list) -> SetParametersResult:
+        for param in params:
+            if param.name == "mode":
+                if param.value not in MODES:
+                    return SetParametersResult(
+                        successful=False, reason=f"mode must be one of {MODES}")
+                if param.value != self.mode:
+                    self.mode = param.value
+                    self.manual = None  # re-anchored at the next odometry
+                    self.hold = None
+                    self.controller.reset()
+        return SetParametersResult(successful=True)
+
+    def _on_reference(self, msg: MultiDOFJointTrajectory) -> None:
+        try:
+            start_ns, plan = convert.trajectory_from_msg(msg)
+        except (convert.MessageError, ValueError) as exc:
+            self._reject("reference", str(exc))
+            return
+        self.plan, self.plan_start_ns = plan, start_ns
+        self.counts["plans"] += 1
+
+    def _on_cmd_vel(self, msg: Twist) -> None:
+        try:
+            self.cmd_vel = convert.twist_from_msg(msg, "cmd_vel")
+        except convert.MessageError as exc:
+            self._reject("cmd_vel", str(exc))
+            return
+        self.cmd_vel_ns = self._now_ns()
+
+    def _on_odometry(self, msg: Odometry) -> None:
+        self.counts["odometry"] += 1
+        self.last_odometry_ns = self._now_ns()
+        tau = ZERO_WRENCH
+        try:
+            if msg.header.frame_id != convert.WORLD_FRAME:
+                raise convert.MessageError(
+                    f"odometry frame_id is '{msg.header.frame_id}', expected map")
+            stamp_ns, x = convert.odometry_from_msg(msg)
+            reference = self._reference(stamp_ns, x)
+            tau = self.controller.compute(stamp_ns * 1e-9, x, reference)
+            self.last_error = (
+                float(np.linalg.norm(x[0:3] - reference.position)),
+                math.degrees(float(attitude_error_angle(x[None, 3:7],
+                                                        reference.quaternion[None, :])[0])))
+        except (convert.MessageError, ValueError) as exc:
+            self._reject("odometry", str(exc))
+            tau = ZERO_WRENCH
+        self.pub_wrench.publish(convert.wrench_stamped_to_msg(msg.header.stamp, tau))
+        self.counts["wrench"] += 1
+
+    def _reference(self, stamp_ns: int, x: np.ndarray) -> ReferenceSample:
+        if self.mode == "manual":
+            if self.manual is None:
+                self.manual = ManualReference(x[0:3], x[3:7])
+            active = (self.cmd_vel_ns is not None and
+                      (self._now_ns() - self.cmd_vel_ns) * 1e-9 <= self.cmd_vel_timeout)
+            return self.manual.update(stamp_ns * 1e-9, self.cmd_vel if active else ZERO_WRENCH)
+        if self.plan is not None:
+            return self.plan.sample((stamp_ns - self.plan_start_ns) * 1e-9)
+        if self.hold is None:
+            self.hold = hold_sample(x[0:3], x[3:7])
+        return self.hold
+
+    def _check_stale(self) -> None:
+        if self.last_odometry_ns is None:
+            return
+        age = (self._now_ns() - self.last_odometry_ns) * 1e-9
+        if age <= self.stale_timeout:
+            return
+        self.counts["stale"] += 1
+        self.controller.reset()
+        stamp = convert.stamp_from_nanoseconds(self._now_ns())
+        self.pub_wrench.publish(convert.wrench_stamped_to_msg(stamp, ZERO_WRENCH))
+        self.diag.report(ERROR, f"odometry stale for {age:.2f} s (> {self.stale_timeout} s): "
+                         "zero wrench", self._values(odometry_age_s=f"{age:.3f}"))
+
+    def _reject(self, topic: str, reason: str) -> None:
+        self.counts["rejected"] += 1
+        self.last_problem = f"{topic}: {reason}"
+        self.diag.report(WARN, f"{topic} rejected: {reason}", self._values(topic=topic))
+
+    def _values(self, **extra: Any) -> dict[str, Any]:
+        s = self.controller.sliding_variable()
+        return {"controller": self.controller.name, "mode": self.mode,
+                "position_error_m": f"{self.last_error[0]:.6g}",
+                "attitude_error_deg": f"{self.last_error[1]:.6g}",
+                "sliding_norm": "none" if s is None else f"{float(np.linalg.norm(s)):.6g}",
+                "plan": "none" if self.plan is None else f"start {self.plan_start_ns * 1e-9:.3f}",
+                **{f"{k}_count": v for k, v in self.counts.items()}, **extra}
+
+    def _report(self) -> None:
+        if self.last_odometry_ns is None:
+            self.diag.report(WARN, "waiting for odometry", self._values())
+            return
+        age = (self._now_ns() - self.last_odometry_ns) * 1e-9
+        if age > self.stale_timeout:
+            return  # the stale check reports the error
+        self.diag.report(OK, f"tracking ({self.mode})", self._values())
+
+
+def main(args: list[str] | None = None) -> int:
+    """Entry point of ``auv-controller``."""
+    return run_node(ControllerNode, args)

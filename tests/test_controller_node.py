@@ -1,0 +1,199 @@
+"""Controller node on a private ROS graph: odometry + reference in, stamped wrenches out."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose
+
+from auv_control.controllers import make_controller
+from auv_control.controllers.manual import ManualReference
+from auv_control.reference import hold_sample
+from auv_control.trajectories import make_trajectory
+from auv_dynamics import make_state
+from auv_dynamics import quaternion as quat
+from auv_dynamics.ros import convert
+from auv_dynamics.vehicle import load_vehicle
+
+V8 = load_vehicle("vectored8")
+ERROR = bytes([2])
+WARN = bytes([1])
+
+
+def test_manual_reference_integrates_the_command():
+    ref = ManualReference([1.0, 0.0, 2.0], quat.from_euler(0.0, 0.0, math.pi / 2))
+    s0 = ref.update(0.0, [0.5, 0.0, 0.0, 0.0, 0.0, 0.1])
+    assert_allclose(s0.position, [1.0, 0.0, 2.0])
+    s1 = ref.update(2.0, [0.0] * 6)  # 2 s of 0.5 m/s surge while heading east
+    assert_allclose(s1.position, [1.0, 1.0, 2.0], atol=1e-12)
+    assert_allclose(quat.to_euler(s1.quaternion)[2], math.pi / 2 + 0.2, atol=1e-12)
+    assert_allclose(s1.velocity, 0.0)
+    s2 = ref.update(5.0, [0.0] * 6)  # no command: the pose is held
+    assert_allclose(s2.position, s1.position)
+    with pytest.raises(ValueError, match="NaN"):
+        ref.update(6.0, [math.nan, 0, 0, 0, 0, 0])
+
+
+class Probe:
+    """The test side of the controller's topics."""
+
+    def __init__(self, node) -> None:
+        from diagnostic_msgs.msg import DiagnosticArray
+        from geometry_msgs.msg import Twist, WrenchStamped
+        from nav_msgs.msg import Odometry
+        from trajectory_msgs.msg import MultiDOFJointTrajectory
+
+        from auv_dynamics.ros.qos import COMMAND_QOS, LATCHED_QOS
+
+        self.node = node
+        self.wrenches: list = []
+        self.statuses: list = []
+        node.create_subscription(WrenchStamped, "/auv/wrench/command", self.wrenches.append,
+                                 COMMAND_QOS)
+        node.create_subscription(DiagnosticArray, "/diagnostics",
+                                 lambda m: self.statuses.extend(m.status), 10)
+        self.odometry = node.create_publisher(Odometry, "/auv/odometry", COMMAND_QOS)
+        self.reference = node.create_publisher(MultiDOFJointTrajectory, "/auv/reference",
+                                               LATCHED_QOS)
+        self.cmd_vel = node.create_publisher(Twist, "/auv/cmd_vel", 10)
+
+    def wait(self, predicate, timeout: float, what: str) -> None:
+        from rosgraph import wait_until
+
+        wait_until(predicate, timeout, self.node.spin, what)
+
+    def wait_matched(self) -> None:
+        self.wait(lambda: self.odometry.get_subscription_count() > 0
+                  and len(self.node.get_publishers_info_by_topic("/auv/wrench/command")) > 0,
+                  30.0, "the controller's subscription and publisher")
+
+    def wrench_for(self, stamp_ns: int) -> list:
+        return [w for w in self.wrenches if convert.stamp_to_nanoseconds(w.header.stamp)
+                == stamp_ns]
+
+    def send_odometry(self, x, stamp_ns: int, timeout: float = 5.0, frame_id: str = "map"):
+        msg = convert.state_to_odometry(x, convert.stamp_from_nanoseconds(stamp_ns))
+        msg.header.frame_id = frame_id
+        self.odometry.publish(msg)
+        self.wait(lambda: len(self.wrench_for(stamp_ns)) >= 1, timeout,
+                  f"the wrench stamped {stamp_ns} ns")
+        return msg
+
+
+def _start(processes, *params: str):
+    from rosgraph import executable
+
+    argv = [executable("auv-controller"), "--ros-args"]
+    for p in params:
+        argv += ["-p", p]
+    return processes.start("controller", argv)
+
+
+def _tau(wrench_msg) -> np.ndarray:
+    return convert.wrench_stamped_from_msg(wrench_msg)[1]
+
+
+@pytest.mark.graph
+def test_wrench_per_odometry_with_copied_stamp_tracks_the_plan(processes, ros_node) -> None:
+    proc = _start(processes, "vehicle:=vectored8", "controller:=nftsmc")
+    probe = Probe(ros_node)
+    probe.wait_matched()
+    plan_start_ns = 1_000_000_000
+    plan = make_trajectory("helix", V8, initial_position_ned=[0.0, 0.0, 2.0])
+    msg = convert.trajectory_to_msg(plan, convert.stamp_from_nanoseconds(plan_start_ns), dt=0.5)
+    _, sampled = convert.trajectory_from_msg(msg)
+    probe.reference.publish(msg)
+    offline = make_controller("nftsmc", V8)
+    x = make_state([0.4, -0.2, 2.3], quat.from_euler(0.05, 0.0, 0.3), [0.1, 0, 0, 0, 0, 0.02])
+    matched = False
+    stamps = []
+    for k in range(40):
+        stamp_ns = 3_000_000_000 + k * 10_000_000
+        sent = probe.send_odometry(x, stamp_ns)
+        stamps.append(stamp_ns)
+        _, x_parsed = convert.odometry_from_msg(sent)
+        expected = offline.compute(stamp_ns * 1e-9, x_parsed,
+                                   sampled.sample((stamp_ns - plan_start_ns) * 1e-9))
+        got = probe.wrench_for(stamp_ns)[0]
+        assert got.header.frame_id == "base_link"
+        if np.allclose(_tau(got), expected, atol=1e-9):
+            matched = True  # the latched plan has arrived and is sampled at stamp - start
+            break
+    assert matched, "no wrench matched the plan sampled at the odometry stamp"
+    ros_node.spin()
+    # exactly one wrench per odometry message, each with its stamp
+    for stamp_ns in stamps:
+        assert len(probe.wrench_for(stamp_ns)) == 1
+    assert proc.poll() is None
+
+
+@pytest.mark.graph
+def test_holds_the_first_pose_and_rejects_bad_odometry(processes, ros_node) -> None:
+    proc = _start(processes, "vehicle:=vectored8", "controller:=nftsmc")
+    probe = Probe(ros_node)
+    probe.wait_matched()
+    offline = make_controller("nftsmc", V8)
+    x0 = make_state([1.0, 2.0, 3.0], quat.from_euler(0.0, 0.0, 0.5))
+    sent0 = probe.send_odometry(x0, 5_000_000_000)
+    _, x0_parsed = convert.odometry_from_msg(sent0)
+    hold = hold_sample(x0_parsed[0:3], x0_parsed[3:7])
+    x1 = make_state([1.3, 2.0, 3.0], quat.from_euler(0.0, 0.0, 0.5))
+    sent1 = probe.send_odometry(x1, 5_010_000_000)
+    _, x1_parsed = convert.odometry_from_msg(sent1)
+    tau = _tau(probe.wrench_for(5_010_000_000)[0])
+    assert_allclose(tau, offline.compute(5.01, x1_parsed, hold), atol=1e-9)
+    r = quat.rotation_matrix(x1_parsed[3:7])
+    assert (r @ tau[:3])[0] < 0.0  # pulls back north, towards the held pose
+    # a wrong frame gives a zero wrench with the odometry's stamp and a warning
+    probe.send_odometry(x1, 5_020_000_000, frame_id="odom")
+    assert_allclose(_tau(probe.wrench_for(5_020_000_000)[0]), 0.0)
+    probe.wait(lambda: any("odometry rejected" in s.message and s.level == WARN
+                           for s in probe.statuses), 5.0, "the rejection diagnostic")
+    assert proc.poll() is None
+
+
+@pytest.mark.graph
+def test_stale_odometry_gives_zero_wrench_and_error(processes, ros_node) -> None:
+    proc = _start(processes, "vehicle:=vectored8", "controller:=pid", "stale_timeout:=0.3")
+    probe = Probe(ros_node)
+    probe.wait_matched()
+    x = make_state([0.5, 0.0, 2.0])
+    probe.send_odometry(x, 7_000_000_000)
+    assert len(probe.wrench_for(7_000_000_000)) == 1
+    probe.wait(lambda: any("stale" in s.message and s.level == ERROR for s in probe.statuses),
+               10.0, "the stale-odometry error")
+    stale = [w for w in probe.wrenches if convert.stamp_to_nanoseconds(w.header.stamp)
+             != 7_000_000_000]
+    assert stale and all(np.allclose(_tau(w), 0.0) for w in stale)
+    assert proc.poll() is None
+
+
+@pytest.mark.graph
+def test_manual_mode_tracks_cmd_vel(processes, ros_node) -> None:
+    from geometry_msgs.msg import Twist
+
+    proc = _start(processes, "vehicle:=vectored8", "controller:=nftsmc", "mode:=manual",
+                  "cmd_vel_timeout:=5.0")
+    probe = Probe(ros_node)
+    probe.wait_matched()
+    probe.wait(lambda: probe.cmd_vel.get_subscription_count() > 0, 20.0, "cmd_vel subscriber")
+    x = make_state([0.0, 0.0, 2.0])
+    probe.send_odometry(x, 9_000_000_000)
+    at_rest = _tau(probe.wrench_for(9_000_000_000)[0])
+    assert_allclose(at_rest, 0.0, atol=1e-9)  # no command yet: hold the pose, no error
+    twist = Twist()
+    twist.linear.x = 0.2  # forward, FLU = FRD for x
+    twist.angular.z = 0.1  # FLU yaw left = FRD yaw -0.1
+    for k in range(1, 30):
+        probe.cmd_vel.publish(twist)
+        for _ in range(5):
+            ros_node.spin()
+        probe.send_odometry(x, 9_000_000_000 + k * 10_000_000)
+        tau = _tau(probe.wrench_for(9_000_000_000 + k * 10_000_000)[0])
+        if abs(tau[0]) > 1e-6:
+            break
+    assert tau[0] > 0.0  # accelerates forward to follow 0.2 m/s
+    assert tau[5] < 0.0  # and turns left (negative FRD yaw)
+    assert proc.poll() is None
