@@ -1,0 +1,148 @@
+"""auv-record against a load generator: counts, QoS, SIGINT, SIGKILL, refused targets."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+import yaml
+from rosgraph import executable, ros_env, wait_until
+from test_bag_format import check_bag_format
+
+from auv_bringup_scripts import bagio
+from auv_bringup_scripts.bench_bags import LOAD_TOPICS
+
+pytestmark = pytest.mark.graph
+
+RECORD = executable("auv-record")
+
+
+def generator(count: int, rate: float, *topics: str, wait: float = 10.0) -> list[str]:
+    argv = [sys.executable, "-m", "auv_bringup_scripts.bench_bags", "publish",
+            "--count", str(count), "--rate", str(rate), "--wait", str(wait)]
+    return argv + (["--topics", *topics] if topics else [])
+
+
+def published_counts(processes, name: str, proc: subprocess.Popen) -> dict[str, int]:
+    assert proc.wait(timeout=90) == 0, processes.log(name)
+    return json.loads(processes.log(name).strip().splitlines()[-1])
+
+
+def metadata_count(bag: Path) -> int:
+    try:
+        meta = yaml.safe_load((bag / "metadata.yaml").read_text())
+    except (OSError, yaml.YAMLError):
+        return 0
+    return int(meta["rosbag2_bagfile_information"]["message_count"])
+
+
+def odometry_indices(bag: Path) -> list[int]:
+    reader = bagio.BagReader(bag)
+    return [int(reader.deserialize(m).pose.pose.position.x)
+            for m in reader.messages(["/load/odometry"])]
+
+
+def test_records_every_published_message(processes, tmp_path: Path) -> None:
+    bag = tmp_path / "all"
+    rec = processes.start("rec", [RECORD, str(bag), "--all"])
+    wait_until(lambda: "writing" in processes.log("rec"), 20, what="recorder start")
+    gen = processes.start("gen", generator(1500, 1000.0))
+    published = published_counts(processes, "gen", gen)
+    assert processes.stop(rec, timeout=10) == 0, processes.log("rec")
+    recorded = {name: info.message_count
+                for name, info in bagio.BagReader(bag, strict=True).topics().items()}
+    for name, (_, kind) in LOAD_TOPICS.items():
+        if kind == "best_effort":  # DDS may drop best-effort samples; never invent them
+            assert 0.9 * published[name] <= recorded[name] <= published[name]
+        else:
+            assert recorded[name] == published[name], name
+    check_bag_format(bag, recorded)
+    assert odometry_indices(bag) == list(range(1500))
+    topics = bagio.BagReader(bag).topics()
+    assert topics["/load/pressure"].offered_qos_profiles[0].reliability == "best_effort"
+    assert topics["/load/plan"].offered_qos_profiles[0].durability == "transient_local"
+    assert topics["/load/odometry"].offered_qos_profiles[0].reliability == "reliable"
+    assert "/rosout" not in topics and "/parameter_events" not in topics
+
+
+def test_only_chosen_topics_and_duration(processes, tmp_path: Path) -> None:
+    bag = tmp_path / "chosen"
+    rec = processes.start("rec", [RECORD, str(bag), "--topics", "/load/odometry", "load/imu",
+                                  "--duration", "12"])
+    wait_until(lambda: "writing" in processes.log("rec"), 20, what="recorder start")
+    gen = processes.start("gen", generator(300, 500.0, "/load/odometry", "/load/imu",
+                                           "/load/wrench", wait=3.0))
+    published = published_counts(processes, "gen", gen)
+    assert rec.wait(timeout=30) == 0, processes.log("rec")  # stops by itself (--duration)
+    topics = bagio.BagReader(bag, strict=True).topics()
+    assert set(topics) == {"/load/odometry", "/load/imu"}
+    assert {n: t.message_count for n, t in topics.items()} == {
+        "/load/odometry": published["/load/odometry"], "/load/imu": published["/load/imu"]}
+
+
+def test_sigint_mid_run_closes_the_bag(processes, tmp_path: Path) -> None:
+    bag = tmp_path / "sigint"
+    rec = processes.start("rec", [RECORD, str(bag), "--topics", *LOAD_TOPICS])
+    wait_until(lambda: "writing" in processes.log("rec"), 20, what="recorder start")
+    gen = processes.start("gen", generator(100000, 500.0))
+    wait_until(lambda: metadata_count(bag) > 500, 30, what="messages in the bag")
+    os.killpg(rec.pid, signal.SIGINT)
+    assert rec.wait(timeout=15) == 0, processes.log("rec")
+    processes.stop(gen)
+    meta = check_bag_format(bag)  # summary present, metadata == MCAP statistics
+    assert meta["message_count"] > 500
+    indices = odometry_indices(bag)
+    assert indices == list(range(len(indices)))
+
+
+def test_sigkill_mid_run_leaves_a_readable_bag(processes, tmp_path: Path) -> None:
+    bag = tmp_path / "sigkill"
+    rec = processes.start("rec", [RECORD, str(bag), "--topics", *LOAD_TOPICS])
+    wait_until(lambda: "writing" in processes.log("rec"), 20, what="recorder start")
+    gen = processes.start("gen", generator(100000, 500.0))
+    wait_until(lambda: metadata_count(bag) > 1000, 30, what="messages in the bag")
+    os.killpg(rec.pid, signal.SIGKILL)
+    rec.wait(timeout=10)
+    processes.stop(gen)
+    reader = bagio.BagReader(bag)
+    topics = reader.topics()
+    assert reader.complete is False
+    readable = sum(t.message_count for t in topics.values())
+    assert readable >= metadata_count(bag) > 1000  # metadata.yaml lags, never overstates
+    for raw in reader.messages():
+        reader.deserialize(raw)
+    indices = odometry_indices(bag)
+    assert indices == list(range(len(indices)))  # a gap-free prefix: up to the last chunk
+    with pytest.raises(bagio.BagError, match="truncated"):
+        bagio.BagReader(bag, strict=True).topics()
+    counts = bagio.recover_bag(bag)
+    assert sum(counts.values()) == readable
+    check_bag_format(bag, counts)
+
+
+@pytest.mark.parametrize("case, message", [
+    ("readonly", "not writable"),
+    ("nonempty", "not empty"),
+    ("disk", "MB free"),
+])
+def test_bad_target_fails_at_start(ros_domain: int, tmp_path: Path, case: str,
+                                   message: str) -> None:
+    target = {"readonly": Path("/sys/auv_record_test"), "nonempty": tmp_path / "used",
+              "disk": tmp_path / "big"}[case]
+    extra = ["--min-free-mb", "1e12"] if case == "disk" else []
+    if case == "nonempty":
+        target.mkdir()
+        (target / "keep.txt").write_text("x")
+    result = subprocess.run([RECORD, str(target), *extra], env=ros_env(ros_domain),
+                            capture_output=True, text=True, timeout=30)
+    assert result.returncode == 2
+    assert message in result.stderr and "error:" in result.stderr
+    if case == "disk":
+        assert not target.exists()
+    if case == "nonempty":
+        assert sorted(p.name for p in target.iterdir()) == ["keep.txt"]
