@@ -9,6 +9,8 @@ A thin adapter around :mod:`auv_control.trajectories`:
   ``reference`` (trajectory_msgs/MultiDOFJointTrajectory: stamp = plan start
   on the node clock, sim-time aware; ``map`` ENU poses, ``base_link`` FLU
   twists and accelerations, one point every ``publish_dt`` s and the end);
+* with ``start_from_odometry`` the scenario waits for the first ``odometry``
+  message and starts at its position and heading;
 * a ``setpoint`` (geometry_msgs/PoseStamped in ``map``) re-plans a minimum-jerk
   ``goto`` from the current reference sample (at the node clock time) to it;
 * a ``waypoints`` path (nav_msgs/Path in ``map``, at least 2 poses) re-plans a
@@ -26,7 +28,7 @@ import math
 from typing import Any
 
 from geometry_msgs.msg import PoseStamped
-from nav_msgs.msg import Path
+from nav_msgs.msg import Odometry, Path
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 from rclpy.node import Node
 from trajectory_msgs.msg import MultiDOFJointTrajectory
@@ -46,6 +48,7 @@ from auv_control.trajectory_msgs import (
     check_path_length,
     parse_scenario_params,
 )
+from auv_dynamics import quaternion as quat
 from auv_dynamics.ros import convert
 from auv_dynamics.ros.diagnostics import Diagnostics
 from auv_dynamics.ros.node_main import run_node
@@ -54,7 +57,7 @@ from auv_dynamics.vehicle import load_vehicle
 
 #: DiagnosticStatus levels as integers (``diagnostics.OK`` etc. are bytes, which
 #: ``make_status`` cannot take).
-OK, WARN = 0, 1
+OK, WARN, ERROR = 0, 1, 2
 #: Errors a bad command can raise on its way to a plan.
 COMMAND_ERRORS = (convert.MessageError, CommandError, TrajectoryError, ValueError)
 
@@ -86,17 +89,43 @@ class TrajectoryNode(Node):
         self.diag = Diagnostics(self)
         self.pub_reference = self.create_publisher(MultiDOFJointTrajectory, "reference",
                                                    LATCHED_QOS)
-        params = parse_scenario_params(p["scenario_params"])
-        trajectory = make_trajectory(p["scenario"], self.vehicle,
-                                     initial_position_ned=list(p["initial_position_ned"]),
-                                     initial_yaw_deg=p["initial_yaw_deg"], **params)
+        self.scenario = p["scenario"]
+        self.scenario_params = parse_scenario_params(p["scenario_params"])
         self.plan_start_ns = 0
-        self.plan: Trajectory = trajectory
-        self.plan_label = p["scenario"]
-        self._publish_plan(trajectory, p["scenario"])
+        self.plan: Trajectory | None = None
+        self.plan_label = "none"
+        if p["start_from_odometry"]:
+            # check the scenario and its parameters now; the plan starts at the first odometry
+            make_trajectory(self.scenario, self.vehicle,
+                            initial_position_ned=list(p["initial_position_ned"]),
+                            initial_yaw_deg=p["initial_yaw_deg"], **self.scenario_params)
+            self._odometry = self.create_subscription(Odometry, "odometry", self._on_odometry,
+                                                      COMMAND_QOS)
+        else:
+            self._start(p["initial_position_ned"], p["initial_yaw_deg"])
         self.create_subscription(PoseStamped, "setpoint", self._on_setpoint, COMMAND_QOS)
         self.create_subscription(Path, "waypoints", self._on_waypoints, COMMAND_QOS)
         self.create_timer(p["diagnostics_period"], self._report)
+
+    def _start(self, position_ned: Any, yaw_deg: float) -> None:
+        """Build the scenario from a start pose and publish it (construction errors raise)."""
+        trajectory = make_trajectory(self.scenario, self.vehicle,
+                                     initial_position_ned=[float(v) for v in position_ned],
+                                     initial_yaw_deg=float(yaw_deg), **self.scenario_params)
+        self._publish_plan(trajectory, self.scenario)
+
+    def _on_odometry(self, msg: Odometry) -> None:
+        if self.plan is not None:
+            return
+        try:
+            _, x = convert.odometry_from_msg(msg, "odometry")
+            check_depth(x[0:3], self.vehicle.limits, what="odometry start pose")
+            yaw = math.degrees(float(quat.to_euler(x[3:7])[2]))
+            self._start(x[0:3], yaw)
+        except COMMAND_ERRORS as exc:
+            self._reject("odometry", str(exc), level=ERROR)
+            return
+        self.destroy_subscription(self._odometry)
 
     def _declare_parameters(self) -> dict[str, Any]:
         specs: list[tuple[str, Any, ParameterDescriptor]] = [
@@ -113,6 +142,9 @@ class TrajectoryNode(Node):
             ("max_points", 20000, _descriptor(
                 "most points per plan; publish_dt is widened to fit", low=2, high=1_000_000,
                 integer=True)),
+            ("start_from_odometry", False, _descriptor(
+                "start the scenario at the first odometry pose (position, heading) instead "
+                "of initial_position_ned / initial_yaw_deg")),
             ("diagnostics_period", 1.0, _descriptor("period of the status on /diagnostics [s]",
                                                     low=0.01, high=60.0)),
         ]
@@ -133,6 +165,8 @@ class TrajectoryNode(Node):
         self.diag.report(OK, f"published {label} plan", self._values(points=len(msg.points)))
 
     def _current_pose(self) -> Pose:
+        if self.plan is None:
+            raise CommandError("no plan yet (waiting for the first odometry message)")
         t = max(0.0, (self._now_ns() - self.plan_start_ns) * 1e-9)
         s = self.plan.sample(t)
         return Pose(s.position, s.quaternion)
@@ -143,7 +177,7 @@ class TrajectoryNode(Node):
                          self._values(topic=topic, reason=reason))
 
     def _values(self, **extra: Any) -> dict[str, Any]:
-        duration = self.plan.duration
+        duration = self.plan.duration if self.plan is not None else 0.0
         return {"scenario": self.plan_label,
                 "plan_duration_s": "inf" if math.isinf(duration) else f"{duration:.3f}",
                 "plan_start_s": f"{self.plan_start_ns * 1e-9:.3f}",
@@ -186,6 +220,10 @@ class TrajectoryNode(Node):
         return poses
 
     def _report(self) -> None:
+        if self.plan is None:
+            self.diag.report(WARN, "waiting for the first odometry message to start the plan",
+                             self._values())
+            return
         t = (self._now_ns() - self.plan_start_ns) * 1e-9
         state = "done" if t >= self.plan.duration else "running"
         self.diag.report(OK, f"{self.plan_label} plan {state}",

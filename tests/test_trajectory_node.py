@@ -342,3 +342,42 @@ def test_bad_scenario_exits_with_a_clear_error(processes) -> None:
     wait_until(lambda: proc.poll() is not None, 30.0, what="the node to exit")
     assert proc.returncode == 2
     assert "known scenarios: sphere, step" in processes.log("trajectory")
+
+
+@pytest.mark.graph
+def test_node_starts_the_scenario_at_the_first_odometry(processes, ros_node) -> None:
+    from nav_msgs.msg import Odometry
+    from rosgraph import executable
+
+    from auv_dynamics.model import make_state
+    from auv_dynamics.ros.qos import COMMAND_QOS
+
+    processes.start("trajectory", [executable("auv-trajectory"), "--ros-args",
+                                   "-p", "scenario:=step", "-p", "start_from_odometry:=true",
+                                   "-p", "scenario_params:=\"{depth: 8.0, yaw_deg: -90.0}\""])
+    probe = Probe(ros_node)
+    odometry = ros_node.create_publisher(Odometry, "/auv/odometry", COMMAND_QOS)
+    probe.wait(lambda: odometry.get_subscription_count() > 0, 20.0, "the odometry subscriber")
+    for _ in range(25):
+        ros_node.spin()
+    assert probe.plans == []  # nothing before the first odometry
+    q = quat.from_euler(0.02, -0.01, math.radians(60.0))
+    msg = convert.state_to_odometry(make_state([3.0, -4.0, 2.0], q),
+                                    convert.stamp_from_nanoseconds(0))
+    probe.send(odometry, msg, lambda: len(probe.plans) >= 1, "a plan from the odometry pose")
+    plan = probe.plans[0]
+    first = plan.points[0].transforms[0]
+    assert_allclose([first.translation.x, first.translation.y, first.translation.z],
+                    [-4.0, 3.0, -2.0], atol=1e-9)
+    _, sampled = convert.trajectory_from_msg(plan)
+    assert_allclose(math.degrees(quat.to_euler(sampled.sample(0.0).quaternion)[2]), 60.0,
+                    atol=1e-9)
+    end = sampled.sample(sampled.duration)
+    assert_allclose(end.position, [3.0, -4.0, 8.0], atol=1e-9)
+    assert_allclose(math.degrees(quat.to_euler(end.quaternion)[2]), -90.0, atol=1e-9)
+    # later odometry does not restart the plan
+    odometry.publish(convert.state_to_odometry(make_state([9.0, 9.0, 9.0]),
+                                               convert.stamp_from_nanoseconds(10)))
+    for _ in range(50):
+        ros_node.spin()
+    assert len(probe.plans) == 1

@@ -173,7 +173,7 @@ def lawnmower(start: Pose, vehicle: Vehicle, *, legs: int = 4, spacing: float = 
     ramp_time = PEAK_RATE * speed / float(vehicle.limits.max_acceleration[0])
     survey = LawnmowerSurvey(survey_start, legs=legs, spacing=spacing, speed=speed,
                              leg_length=leg_length, side=side, ramp_time=ramp_time)
-    problems = limit_violations(survey, vehicle.limits)
+    problems = limit_violations(survey, vehicle.limits, step=0.1)
     if problems:
         raise TrajectoryError(f"lawnmower exceeds the limits of {vehicle.name}: "
                               + "; ".join(problems))
