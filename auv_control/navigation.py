@@ -12,7 +12,7 @@ trajectories for tests and benchmarks.
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -48,21 +48,31 @@ class NavigationPipeline:
     initial_state : the filter's initial estimate ``[p, q, nu]``; None starts at
         the first true state plus an error drawn from the filter's initial
         covariance (position, velocity and attitude), as an alignment leaves.
+    rates : optional sensor rates (Hz) overriding the vehicle file, as for
+        :class:`~auv_dynamics.sensors.SensorSuite`.
     """
 
     def __init__(self, vehicle: Vehicle, *, seed: int = 0, position_fix: bool = False,
-                 initial_state: ArrayLike | None = None) -> None:
-        self.sensors = SensorSuite(vehicle, seed=seed, position_fix=position_fix)
+                 initial_state: ArrayLike | None = None,
+                 rates: Mapping[str, float] | None = None) -> None:
+        self.sensors = SensorSuite(vehicle, seed=seed, position_fix=position_fix, rates=rates)
         self.ekf = ErrorStateEkf(vehicle)
         self._initial = None if initial_state is None else as_state(initial_state)
         self._rng = np.random.default_rng(np.random.SeedSequence([seed, 7]))
+        #: NEES (position, velocity, attitude) after each :meth:`update`
+        self.nees_history: list[float] = []
 
     def update(self, t: float, x_true: ArrayLike, nu_dot_true: ArrayLike) -> FloatArray:
-        """Sample the sensors at ``t`` on the true state, run the EKF to ``t``, return its state."""
+        """Sample the sensors at ``t`` on the true state, run the EKF to ``t``, return its state.
+
+        The NEES of the new estimate against ``x_true`` is appended to
+        :attr:`nees_history`.
+        """
         x_true = as_state(x_true)
         if not self.ekf.initialized:
             self._initialize(t, x_true)
         self.fuse(self.sensors.measure(t, x_true, nu_dot_true))
+        self.nees_history.append(self.ekf.nees(x_true))
         return self.ekf.state()
 
     def fuse(self, measurements: Sequence[Measurement]) -> None:
@@ -105,40 +115,49 @@ def attitude_error_deg(q_true: ArrayLike, q_est: ArrayLike) -> float:
 
 
 def navigation_metrics(t: ArrayLike, x_true: ArrayLike, x_est: ArrayLike,
-                       nees: ArrayLike | None = None) -> dict[str, float]:
+                       nees: ArrayLike | None = None, *,
+                       metrics_from: float = 0.0) -> dict[str, float | None]:
     """Navigation figures of one run (keys :data:`METRIC_KEYS`).
 
     Parameters
     ----------
     t : (N,) times, s.
     x_true, x_est : (N, 13) true and estimated states.
-    nees : optional (N,) NEES values (:meth:`NavigationPipeline.nees`).
+    nees : optional (N,) NEES values (:attr:`NavigationPipeline.nees_history`).
+    metrics_from : start (s) of the window of the RMS and NEES figures; the
+        drift figure always covers the whole run (navigation starts at t[0]).
 
     Returns
     -------
-    dict with ``nav_horizontal_error_pct_distance`` (final horizontal error /
-    horizontal distance travelled x 100; NaN if the vehicle did not move),
+    dict, JSON-serialisable, ``None`` where undefined:
+    ``nav_horizontal_error_pct_distance`` (final horizontal error / horizontal
+    distance travelled x 100; None if the vehicle did not move),
     ``nav_horizontal_rms_m``, ``nav_depth_rms_m``, ``nav_attitude_rms_deg``
-    and ``nav_nees_mean`` (NaN without ``nees``).
+    and ``nav_nees_mean`` (None without ``nees``).
     """
     t = np.asarray(t, dtype=float).reshape(-1)
     xt = np.asarray(x_true, dtype=float)
     xe = np.asarray(x_est, dtype=float)
-    if xt.shape != (len(t), 13) or xe.shape != (len(t), 13) or len(t) == 0:
+    if len(t) == 0 or xt.shape != (len(t), 13) or xe.shape != (len(t), 13):
         raise ValueError(f"x_true and x_est must be ({len(t)}, 13), got {xt.shape} and {xe.shape}")
+    window = t >= metrics_from
+    if not np.any(window):
+        raise ValueError(f"metrics_from={metrics_from} s is after the last sample {t[-1]} s")
     horizontal = np.linalg.norm(xe[:, 0:2] - xt[:, 0:2], axis=1)
     distance = float(np.sum(np.linalg.norm(np.diff(xt[:, 0:2], axis=0), axis=1)))
-    attitude = np.array([attitude_error_deg(a, b) for a, b in zip(xt[:, 3:7], xe[:, 3:7],
-                                                                   strict=True)])
-    nees_mean = math.nan
+    attitude = np.array([attitude_error_deg(a, b) for a, b in zip(xt[window, 3:7],
+                                                                   xe[window, 3:7], strict=True)])
+    nees_mean = None
     if nees is not None:
         values = np.asarray(nees, dtype=float).reshape(-1)
-        nees_mean = float(np.mean(values)) if len(values) else math.nan
+        if values.shape != t.shape:
+            raise ValueError(f"nees must have {len(t)} values, got {values.shape}")
+        nees_mean = float(np.mean(values[window]))
     return {
         "nav_horizontal_error_pct_distance":
-            100.0 * float(horizontal[-1]) / distance if distance > 0.0 else math.nan,
-        "nav_horizontal_rms_m": float(np.sqrt(np.mean(horizontal ** 2))),
-        "nav_depth_rms_m": float(np.sqrt(np.mean((xe[:, 2] - xt[:, 2]) ** 2))),
+            100.0 * float(horizontal[-1]) / distance if distance > 0.0 else None,
+        "nav_horizontal_rms_m": float(np.sqrt(np.mean(horizontal[window] ** 2))),
+        "nav_depth_rms_m": float(np.sqrt(np.mean((xe[window, 2] - xt[window, 2]) ** 2))),
         "nav_attitude_rms_deg": float(np.sqrt(np.mean(attitude ** 2))),
         "nav_nees_mean": nees_mean,
     }
@@ -173,6 +192,7 @@ class SurveyRun:
 
     t: FloatArray  #: (N,) s
     x_true: FloatArray  #: (N, 13)
+    nu_dot: FloatArray  #: (N, 6) body acceleration the IMU sees at each sample
     x_nav: FloatArray  #: (N, 13) state the guidance used (estimate or truth)
     nees: FloatArray | None  #: (N,) or None on ground truth
     covariance_diag: FloatArray | None  #: (N, 16) or None on ground truth
@@ -252,23 +272,49 @@ def simulate_survey(vehicle: Vehicle, plan: SurveyPlan | None = None, *, duratio
     tau[2] = vehicle.buoyancy - vehicle.weight
     n = steps + 1
     t_out = np.arange(n) * dt
-    xs, xn = np.empty((n, 13)), np.empty((n, 13))
+    xs, xn, accel = np.empty((n, 13)), np.empty((n, 13)), np.empty((n, 6))
     cross, depth_err = np.empty(n), np.empty(n)
     nees = np.empty(n) if navigation is not None else None
     cov = np.empty((n, ERROR_STATE_SIZE)) if navigation is not None else None
     for k in range(n):
         t = k * dt
+        nu_dot = model.derivative(x, tau, current_ned)[7:13]
         if navigation is not None:
-            nu_dot = model.derivative(x, tau, current_ned)[7:13]
             x_nav = navigation.update(t, x, nu_dot)
-            nees[k] = navigation.nees(x)
+            nees[k] = navigation.nees_history[-1]
             cov[k] = np.diag(navigation.ekf.covariance())
         else:
             x_nav = x
         tau = guidance.wrench(x_nav)
-        xs[k], xn[k] = x, x_nav
+        xs[k], xn[k], accel[k] = x, x_nav, nu_dot
         cross[k] = guidance.cross_track(x)
         depth_err[k] = x[2] - plan.depth
         if k < steps:
             x = model.step(x, tau, dt, current_ned)
-    return SurveyRun(t_out, xs, xn, nees, cov, cross, depth_err)
+    return SurveyRun(t_out, xs, accel, xn, nees, cov, cross, depth_err)
+
+
+def replay_navigation(run: SurveyRun, navigation: NavigationPipeline, *,
+                      until: float | None = None,
+                      edit: Callable[[float, list[Measurement]], list[Measurement]] | None = None
+                      ) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """Run ``navigation`` open loop on a recorded truth; returns ``(x_est, nees, cov_diag)``.
+
+    ``edit(t, measurements)`` may drop or alter the measurements of each step
+    (sensor dropouts, injected outliers) before they reach the filter.
+    """
+    n = len(run.t) if until is None else int(np.searchsorted(run.t, until, side="right"))
+    x_est, nees = np.empty((n, 13)), np.empty(n)
+    cov = np.empty((n, ERROR_STATE_SIZE))
+    ekf = navigation.ekf
+    for k in range(n):
+        t, x = float(run.t[k]), run.x_true[k]
+        if not ekf.initialized:
+            navigation.update(t, x, run.nu_dot[k])
+        else:
+            measurements = navigation.sensors.measure(t, x, run.nu_dot[k])
+            navigation.fuse(edit(t, measurements) if edit is not None else measurements)
+            navigation.nees_history.append(ekf.nees(x))
+        x_est[k], nees[k] = ekf.state(), navigation.nees_history[-1]
+        cov[k] = np.diag(ekf.covariance())
+    return x_est, nees, cov

@@ -1,0 +1,309 @@
+"""ROS 2 node ``ekf``: IMU + DVL + depth (+ position fix) navigation, publishes ``odometry``.
+
+A thin adapter around :class:`auv_control.ekf.ErrorStateEkf`:
+
+* subscribes ``imu/data`` (sensor_msgs/Imu, REP-145), ``dvl/twist``
+  (geometry_msgs/TwistWithCovarianceStamped, frame ``dvl_link`` as the vehicle
+  file's ``sensors.dvl.frame_id``, or ``base_link``; the vehicle file gives the
+  DVL mounting and lever arm), ``pressure`` (sensor_msgs/FluidPressure, Pa) and
+  ``position_fix`` (geometry_msgs/PoseWithCovarianceStamped in ``map``), all
+  with sensor-data QoS (best effort), the message types robot_localization reads;
+* publishes one ``odometry`` (nav_msgs/Odometry, ``map`` ENU / ``base_link``
+  FLU, with covariance) per accepted ``imu/data`` message, stamped with that
+  IMU stamp (the lockstep chain relies on it), and ``/diagnostics`` (stale
+  sensors, rejected outliers, late inputs, position standard deviation).
+
+The filter starts on the first IMU message: attitude from the message's
+orientation (or levelled from the specific force with ``initial_yaw_deg``),
+horizontal position ``initial_position_ned`` (or, with ``position_from_fix``,
+unknown until the first fix), depth from the latest pressure reading
+(``depth_from_pressure``). Bad messages (NaN, wrong frame, non-unit quaternion)
+are refused with a WARN diagnostic; the node goes on.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+from geometry_msgs.msg import PoseWithCovarianceStamped, TwistWithCovarianceStamped
+from nav_msgs.msg import Odometry
+from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
+from rclpy.node import Node
+from sensor_msgs.msg import FluidPressure, Imu
+
+from auv_control.ekf import EkfConfigError, EkfInputError, ErrorStateEkf
+from auv_dynamics import quaternion as quat
+from auv_dynamics.ros import convert
+from auv_dynamics.ros.diagnostics import Diagnostics, make_status
+from auv_dynamics.ros.node_main import run_node
+from auv_dynamics.ros.qos import COMMAND_QOS, SENSOR_QOS
+from auv_dynamics.sensors import (
+    NANOSECONDS,
+    DvlMeasurement,
+    ImuMeasurement,
+    PositionFixMeasurement,
+    PressureMeasurement,
+    sensor_params,
+)
+from auv_dynamics.vehicle import load_vehicle
+
+#: DiagnosticStatus levels as integers (``make_status`` takes ints).
+OK, WARN, ERROR = 0, 1, 2
+#: Errors a bad message can raise on its way into the filter.
+INPUT_ERRORS = (convert.MessageError, EkfInputError, quat.QuaternionError, ValueError)
+#: Filter noise parameters that can be set on the node (defaults: the vehicle file).
+NOISE_PARAMETERS = {
+    "gyro_noise_density": "gyro white noise density, rad/s/sqrt(Hz)",
+    "accel_noise_density": "accelerometer white noise density, m/s^2/sqrt(Hz)",
+    "gyro_bias_random_walk": "gyro bias random walk, rad/s/sqrt(s)",
+    "accel_bias_random_walk": "accelerometer bias random walk, m/s^2/sqrt(s)",
+    "depth_bias": "calibrated depth-sensor bias (prior mean), m",
+    "dvl_scale_factor_std": "DVL scale-factor uncertainty added to its variance, fraction",
+}
+
+
+def _descriptor(description: str, *, low: float | None = None, high: float | None = None,
+                integer: bool = False) -> ParameterDescriptor:
+    d = ParameterDescriptor(description=description, read_only=True)
+    if low is not None and high is not None:
+        if integer:
+            d.integer_range = [IntegerRange(from_value=int(low), to_value=int(high), step=1)]
+        else:
+            d.floating_point_range = [FloatingPointRange(from_value=float(low),
+                                                         to_value=float(high))]
+    return d
+
+
+class EkfNode(Node):
+    """Error-state EKF on the sensor topics, publishing ``odometry`` per IMU message."""
+
+    def __init__(self, **kwargs: Any) -> None:
+        kwargs.setdefault("namespace", "auv")
+        super().__init__("ekf", **kwargs)
+        vehicle_name = self.declare_parameter("vehicle", "auvdh", _descriptor(
+            "vehicle name or YAML path (its sensors section gives the noise model)")).value
+        self.vehicle = load_vehicle(vehicle_name)
+        self.sensor_params = sensor_params(self.vehicle)
+        defaults = ErrorStateEkf(self.vehicle).params
+        p = self._declare_parameters(defaults)
+        overrides = {name: p[name] for name in NOISE_PARAMETERS}
+        try:
+            self.ekf = ErrorStateEkf(self.vehicle, gate_probability=p["gate_probability"],
+                                     buffer_seconds=p["buffer_seconds"], **overrides)
+        except EkfConfigError as exc:
+            raise ValueError(f"ekf parameters: {exc}") from exc
+        self.p = p
+        self.dvl_frames = {self.sensor_params.dvl.frame_id, convert.BODY_FRAME}
+        self.diagnostics = Diagnostics(self)
+        self.pub_odom = self.create_publisher(Odometry, "odometry", COMMAND_QOS)
+        self.create_subscription(Imu, "imu/data", self._on_imu, SENSOR_QOS)
+        self.create_subscription(TwistWithCovarianceStamped, "dvl/twist", self._on_dvl,
+                                 SENSOR_QOS)
+        self.create_subscription(FluidPressure, "pressure", self._on_pressure, SENSOR_QOS)
+        self.create_subscription(PoseWithCovarianceStamped, "position_fix", self._on_fix,
+                                 SENSOR_QOS)
+        self._last_seen: dict[str, int | None] = {k: None for k in ("imu", "dvl", "pressure",
+                                                                    "position_fix")}
+        self._last_pressure: PressureMeasurement | None = None
+        self._bad_messages = 0
+        self._published = 0
+        self._last_level = OK
+        self.create_timer(p["diagnostics_period"], self._report)
+
+    # ------------------------------------------------------------ parameters
+    def _declare_parameters(self, defaults: Any) -> dict[str, Any]:
+        spec: list[tuple[str, Any, ParameterDescriptor]] = [
+            ("initial_position_ned", [0.0, 0.0, 0.0], _descriptor(
+                "initial position NED, m (depth replaced by the pressure depth when known)")),
+            ("initial_yaw_deg", 0.0, _descriptor(
+                "initial heading when imu/data has no orientation, deg", low=-360.0,
+                high=360.0)),
+            ("initial_position_std", 1.0, _descriptor(
+                "initial position standard deviation, m", low=1e-6, high=1e6)),
+            ("initial_velocity_std", 1.0, _descriptor(
+                "initial velocity standard deviation, m/s", low=1e-6, high=100.0)),
+            ("initial_yaw_std_deg", 5.0, _descriptor(
+                "initial heading std when imu/data has no orientation, deg", low=1e-6,
+                high=180.0)),
+            ("position_from_fix", False, _descriptor(
+                "horizontal position unknown (1 km std) until the first position_fix")),
+            ("depth_from_pressure", True, _descriptor(
+                "initial depth from the latest pressure reading (else 100 m std)")),
+            ("gate_probability", defaults.gate_probability, _descriptor(
+                "chi-square probability of the Mahalanobis outlier gate", low=0.5,
+                high=0.999999)),
+            ("buffer_seconds", defaults.buffer_seconds, _descriptor(
+                "how late (s) a measurement may arrive and still be fused", low=0.01,
+                high=60.0)),
+            ("stale_timeout", 1.0, _descriptor(
+                "a sensor silent this long (s, node clock) is reported stale", low=0.01,
+                high=3600.0)),
+            ("expect_position_fix", False, _descriptor(
+                "report position_fix as stale when it is silent")),
+            ("diagnostics_period", 1.0, _descriptor(
+                "period of the /diagnostics report, s (node clock)", low=0.01, high=3600.0)),
+        ]
+        for name, description in NOISE_PARAMETERS.items():
+            spec.append((name, float(getattr(defaults, name)), _descriptor(
+                f"{description} (default: the vehicle file)", low=-100.0 if name == "depth_bias"
+                else 0.0, high=100.0)))
+        out = {name: self.declare_parameter(name, default, d).value for name, default, d in spec}
+        position = [float(v) for v in out["initial_position_ned"]]
+        if len(position) != 3 or not all(math.isfinite(v) for v in position):
+            raise ValueError(f"parameter initial_position_ned must be 3 finite numbers, "
+                             f"got {out['initial_position_ned']}")
+        out["initial_position_ned"] = position
+        return out
+
+    # ------------------------------------------------------------ callbacks
+    def _now_ns(self) -> int:
+        return self.get_clock().now().nanoseconds
+
+    def _bad(self, topic: str, exc: Exception) -> None:
+        self._bad_messages += 1
+        self.diagnostics.report(WARN, f"{topic}: message refused: {exc}",
+                                {"bad_messages": self._bad_messages})
+
+    def _on_imu(self, msg: Imu) -> None:
+        try:
+            if msg.header.frame_id not in ("", convert.BODY_FRAME):
+                raise convert.MessageError(f"imu/data frame_id is '{msg.header.frame_id}', "
+                                           f"expected {convert.BODY_FRAME}")
+            stamp_ns, q, gyro, accel = convert.imu_from_msg(msg)
+            m = ImuMeasurement(stamp_ns / NANOSECONDS, q, gyro, accel,
+                               float(msg.angular_velocity_covariance[0]),
+                               float(msg.linear_acceleration_covariance[0]),
+                               float(msg.orientation_covariance[0]) if q is not None else -1.0)
+            if not self.ekf.initialized:
+                self._initialize(m)
+            late = self.ekf.counters()["late_dropped"]
+            self.ekf.predict(m)
+            if self.ekf.counters()["late_dropped"] > late:
+                raise EkfInputError(f"stamp {stamp_ns} ns is older than the "
+                                    f"{self.p['buffer_seconds']} s buffer")
+        except INPUT_ERRORS as exc:
+            self._bad("imu/data", exc)
+            return
+        self._last_seen["imu"] = self._now_ns()
+        self.pub_odom.publish(convert.state_to_odometry(
+            self.ekf.state(), msg.header.stamp,
+            pose_covariance_ned=self.ekf.pose_covariance_ned(),
+            twist_covariance_frd=self.ekf.twist_covariance_frd(max(m.gyro_variance, 0.0))))
+        self._published += 1
+
+    def _on_dvl(self, msg: TwistWithCovarianceStamped) -> None:
+        try:
+            stamp_ns, v, cov, frame = convert.dvl_from_msg(msg)
+            if frame not in self.dvl_frames:
+                raise convert.MessageError(
+                    f"dvl/twist frame_id is '{frame}', expected one of {sorted(self.dvl_frames)}")
+            variance = float(np.mean(np.diag(cov)))
+            if not (math.isfinite(variance) and variance > 0.0):
+                variance = self.sensor_params.dvl.noise_std ** 2
+            if self.ekf.initialized:
+                self.ekf.update_dvl(DvlMeasurement(stamp_ns / NANOSECONDS, v, variance, True))
+        except INPUT_ERRORS as exc:
+            self._bad("dvl/twist", exc)
+            return
+        self._last_seen["dvl"] = self._now_ns()
+
+    def _on_pressure(self, msg: FluidPressure) -> None:
+        try:
+            stamp_ns, pascal, variance = convert.pressure_from_msg(msg)
+            if not (math.isfinite(variance) and variance > 0.0):
+                variance = self.sensor_params.pressure.noise_std_pa ** 2
+            m = PressureMeasurement(stamp_ns / NANOSECONDS, pascal, variance)
+            self._last_pressure = m
+            if self.ekf.initialized:
+                self.ekf.update_depth(m)
+        except INPUT_ERRORS as exc:
+            self._bad("pressure", exc)
+            return
+        self._last_seen["pressure"] = self._now_ns()
+
+    def _on_fix(self, msg: PoseWithCovarianceStamped) -> None:
+        try:
+            stamp_ns, p, cov = convert.position_fix_from_msg(msg)
+            if not np.all(np.isfinite(cov)) or np.linalg.eigvalsh(0.5 * (cov + cov.T)).min() <= 0:
+                fix = self.sensor_params.position_fix
+                cov = np.diag([fix.horizontal_std_m ** 2, fix.horizontal_std_m ** 2,
+                               fix.vertical_std_m ** 2])
+            if self.ekf.initialized:
+                self.ekf.update_position(PositionFixMeasurement(stamp_ns / NANOSECONDS, p, cov))
+        except INPUT_ERRORS as exc:
+            self._bad("position_fix", exc)
+            return
+        self._last_seen["position_fix"] = self._now_ns()
+
+    # ------------------------------------------------------------ start-up
+    def _initialize(self, m: ImuMeasurement) -> None:
+        """Start the filter at the first IMU sample (module docstring)."""
+        p = self.p
+        cov = np.diag(self.ekf.params.initial_covariance()).copy()
+        if m.q_ned_frd is not None:
+            q = m.q_ned_frd
+            std = math.sqrt(m.orientation_variance) if m.orientation_variance > 0 else 0.01
+            cov[6:9] = max(std, 1e-4) ** 2
+        else:
+            f = m.specific_force_frd
+            roll = math.atan2(-f[1], -f[2])
+            pitch = math.atan2(f[0], math.hypot(f[1], f[2]))
+            q = quat.from_euler(roll, pitch, math.radians(p["initial_yaw_deg"]))
+            cov[6:8] = math.radians(2.0) ** 2
+            cov[8] = math.radians(p["initial_yaw_std_deg"]) ** 2
+        position = np.array(p["initial_position_ned"])
+        cov[0:3] = p["initial_position_std"] ** 2
+        if p["position_from_fix"]:
+            cov[0:2] = 1000.0 ** 2
+        if p["depth_from_pressure"] and self._last_pressure is not None:
+            sp = self.sensor_params
+            depth = (self._last_pressure.pressure_pa - sp.pressure.atmospheric_pressure_pa) / (
+                sp.water_density * sp.gravity)
+            lever_z = float(quat.rotation_matrix(q)[2, :] @ np.array(sp.pressure.lever_arm))
+            position[2] = depth - self.ekf.params.depth_bias - lever_z
+        elif p["depth_from_pressure"]:
+            cov[2] = 100.0 ** 2
+        cov[3:6] = p["initial_velocity_std"] ** 2
+        self.ekf.initialize(m.t, position, q, np.zeros(3), cov)
+        self.get_logger().info(f"EKF started at t={m.t:.3f} s, position NED {position.round(3)}")
+
+    # ------------------------------------------------------------ diagnostics
+    def _report(self) -> None:
+        now = self._now_ns()
+        timeout_ns = round(self.p["stale_timeout"] * NANOSECONDS)
+        expected = ["imu", "dvl", "pressure"] + (["position_fix"]
+                                                 if self.p["expect_position_fix"] else [])
+        stale = [k for k in expected
+                 if self._last_seen[k] is None or now - self._last_seen[k] > timeout_ns]
+        values: dict[str, Any] = {"stale": ",".join(stale) or "none",
+                                  "bad_messages": self._bad_messages,
+                                  "odometry_published": self._published}
+        level, message = OK, "navigating"
+        if not self.ekf.initialized:
+            level, message = WARN, "waiting for imu/data to start"
+        else:
+            counters = self.ekf.counters()
+            values.update(counters)
+            values["rejected_outliers"] = self.ekf.rejected_outliers
+            cov = self.ekf.pose_covariance_ned()
+            values["position_std_m"] = f"{math.sqrt(max(np.trace(cov[0:3, 0:3]), 0.0)):.4f}"
+            values["attitude_std_deg"] = f"{math.degrees(math.sqrt(np.trace(cov[3:6, 3:6]))):.4f}"
+            if "imu" in stale:
+                level, message = ERROR, "imu/data stale: no prediction, no odometry"
+            elif stale:
+                level, message = WARN, f"stale sensor(s): {', '.join(stale)}"
+        self.diagnostics.publish(make_status(
+            f"{self.get_namespace().rstrip('/')}/{self.get_name()}", level, message, values))
+        if level != self._last_level and level != OK:
+            self.get_logger().warning(message)
+        self._last_level = level
+
+
+def main(args: list[str] | None = None) -> int:
+    """Console script ``auv-ekf``."""
+    return run_node(EkfNode, args)
+
+
+__all__ = ["EkfNode", "main"]
