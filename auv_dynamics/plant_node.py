@@ -295,6 +295,7 @@ class PlantNode(Node):
     def _run(self) -> None:
         try:
             self._wait_for_graph()
+            self._wall_start = time.monotonic()
             if self.lockstep:
                 self._run_lockstep()
             else:
@@ -457,8 +458,14 @@ class PlantNode(Node):
 
     def _done(self) -> None:
         self._report_status()
-        self.get_logger().info(f"done: {self.plant.time:.3f} s simulated in "
-                               f"{self.stats['steps']} steps, {self.stats['timeouts']} timeouts")
+        lat50, lat99 = _percentiles(self._latency)
+        jit50, jit99 = _percentiles(self._period_error)
+        wall = time.monotonic() - self._wall_start
+        self.get_logger().info(
+            f"done: {self.plant.time:.3f} s simulated in {self.stats['steps']} steps, "
+            f"{self.stats['timeouts']} timeouts, {wall:.2f} s wall; "
+            f"latency sensor->command p50 {lat50 * 1e3:.3f} ms p99 {lat99 * 1e3:.3f} ms; "
+            f"period jitter p50 {jit50 * 1e3:.3f} ms p99 {jit99 * 1e3:.3f} ms")
 
     def _report(self, level: int, message: str, values: dict[str, Any] | None = None) -> None:
         """Publish one diagnostic status of this node and log warnings and errors."""

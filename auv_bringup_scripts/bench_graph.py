@@ -1,0 +1,104 @@
+"""Benchmark of the running graph: ``python -m auv_bringup_scripts.bench_graph``.
+
+Starts the full graph with ``auv-bringup`` (real processes, a private domain)
+and prints:
+
+* lockstep real-time factor for each vehicle at each control rate (simulated
+  seconds per wall-clock second, measured by the plant from its first step);
+* in real-time mode, the control-period jitter ``|period - 1/rate|`` (p50, p99)
+  and the end-to-end latency from publishing the sensors to receiving the
+  ``thrusters/command`` with the same stamp (p50, p99), both from the plant.
+
+Figures come from the plant's ``done`` log line. Nothing is asserted: this is
+a measurement, its numbers depend on the machine.
+"""
+
+from __future__ import annotations
+
+import argparse
+import re
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+SCENARIO_OF = {"vectored8": "sphere", "auvdh": "step"}
+_DONE = re.compile(
+    r"done: (?P<sim>[\d.]+) s simulated in (?P<steps>\d+) steps, (?P<timeouts>\d+) timeouts, "
+    r"(?P<wall>[\d.]+) s wall; latency sensor->command p50 (?P<lat50>[\d.na]+) ms "
+    r"p99 (?P<lat99>[\d.na]+) ms; period jitter p50 (?P<jit50>[\d.na]+) ms "
+    r"p99 (?P<jit99>[\d.na]+) ms")
+
+
+def _bringup() -> str:
+    candidate = Path(sys.executable).parent / "auv-bringup"
+    return str(candidate) if candidate.exists() else "auv-bringup"
+
+
+def run_case(vehicle: str, rate: float, clock: str, duration: float, nav: str,
+             timeout: float) -> dict[str, float] | str:
+    """Run one graph; the plant's figures, or the reason it failed."""
+    with tempfile.TemporaryDirectory(prefix="auv_bench_") as tmp:
+        logs = Path(tmp) / "logs"
+        argv = [_bringup(), SCENARIO_OF[vehicle], "--vehicle", vehicle, "--rate", str(rate),
+                "--clock", clock, "--duration", str(duration), "--nav", nav, "--quiet",
+                "--log-dir", str(logs)]
+        try:
+            result = subprocess.run(argv, capture_output=True, text=True, timeout=timeout,
+                                    check=False)
+        except subprocess.TimeoutExpired:
+            return f"timed out after {timeout:g} s"
+        plant_log = (logs / "plant.log").read_text() if (logs / "plant.log").exists() else ""
+        match = _DONE.search(plant_log)
+        if result.returncode != 0 or match is None:
+            tail = (result.stdout + result.stderr).strip().splitlines()[-3:]
+            return f"failed (exit {result.returncode}): {' | '.join(tail)}"
+        figures = {k: float(v) for k, v in match.groupdict().items()}
+        figures["rtf"] = figures["sim"] / figures["wall"] if figures["wall"] > 0 else 0.0
+        return figures
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Print the benchmark table."""
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--vehicles", nargs="+", default=["vectored8", "auvdh"],
+                        choices=sorted(SCENARIO_OF))
+    parser.add_argument("--rates", nargs="+", type=float, default=[50.0, 100.0])
+    parser.add_argument("--duration", type=float, default=20.0,
+                        help="simulated seconds per lockstep run (default 20)")
+    parser.add_argument("--real-duration", type=float, default=10.0,
+                        help="seconds of the real-time run (default 10)")
+    parser.add_argument("--nav", choices=("ground_truth", "ekf"), default="ground_truth")
+    args = parser.parse_args(argv)
+
+    print(f"lockstep real-time factor ({args.nav} feedback, {args.duration:g} s simulated)")
+    print(f"{'vehicle':10s} {'rate Hz':>8s} {'RTF':>7s} {'timeouts':>9s} "
+          f"{'latency p50 ms':>15s} {'p99 ms':>8s}")
+    failed = False
+    for vehicle in args.vehicles:
+        for rate in args.rates:
+            r = run_case(vehicle, rate, "lockstep", args.duration, args.nav,
+                         timeout=120 + 60 * args.duration)
+            if isinstance(r, str):
+                failed = True
+                print(f"{vehicle:10s} {rate:8g} {r}")
+                continue
+            print(f"{vehicle:10s} {rate:8g} {r['rtf']:7.2f} {int(r['timeouts']):9d} "
+                  f"{r['lat50']:15.3f} {r['lat99']:8.3f}")
+    print(f"\nreal-time mode, 100 Hz, {args.real_duration:g} s ({args.nav} feedback)")
+    print(f"{'vehicle':10s} {'jitter p50 ms':>14s} {'p99 ms':>8s} {'latency p50 ms':>15s} "
+          f"{'p99 ms':>8s}")
+    for vehicle in args.vehicles:
+        r = run_case(vehicle, 100.0, "real", args.real_duration, args.nav,
+                     timeout=120 + 3 * args.real_duration)
+        if isinstance(r, str):
+            failed = True
+            print(f"{vehicle:10s} {r}")
+            continue
+        print(f"{vehicle:10s} {r['jit50']:14.3f} {r['jit99']:8.3f} {r['lat50']:15.3f} "
+              f"{r['lat99']:8.3f}")
+    return 1 if failed else 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
