@@ -1,0 +1,223 @@
+"""Sensor models against analytic values, noise statistics, schedule and file validation."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+from auv_dynamics import quaternion as quat
+from auv_dynamics.model import make_state
+from auv_dynamics.sensors import (
+    DvlMeasurement,
+    ImuMeasurement,
+    PositionFixMeasurement,
+    PressureMeasurement,
+    SensorConfigError,
+    SensorSuite,
+    depth_from_pressure,
+    sensor_params,
+)
+from auv_dynamics.vehicle import GRAVITY, load_vehicle, shipped_vehicles
+
+NOISELESS = {
+    "imu": {"gyro_noise_density": 0.0, "gyro_bias_std": 0.0, "gyro_bias_random_walk": 0.0,
+            "accel_noise_density": 0.0, "accel_bias_std": 0.0, "accel_bias_random_walk": 0.0,
+            "orientation_noise_deg": 0.0},
+    "dvl": {"noise_std": 0.0, "scale_factor_std": 0.0, "lever_arm": [-0.3, 0.0, 0.45],
+            "mounting_rpy_deg": [0.0, 0.0, 45.0], "seafloor_depth_m": 50.0,
+            "min_altitude_m": 0.7, "max_altitude_m": 30.0},
+    "pressure": {"noise_std_pa": 0.0, "installation_bias_m": 0.3, "bias_calibration_std_m": 0.0,
+                 "lever_arm": [0.2, 0.3, -0.4]},
+    "position_fix": {"horizontal_std_m": 0.0, "vertical_std_m": 0.0},
+}
+
+
+@pytest.fixture(scope="module")
+def auvdh():
+    return load_vehicle("auvdh")
+
+
+def with_sensors(vehicle, sensors):
+    return dataclasses.replace(vehicle, sensors=sensors)
+
+
+def first(measurements, kind):
+    found = [m for m in measurements if isinstance(m, kind)]
+    assert len(found) == 1
+    return found[0]
+
+
+@pytest.mark.parametrize("name", shipped_vehicles())
+def test_shipped_vehicle_sensor_sections_parse(name):
+    params = sensor_params(load_vehicle(name))
+    assert params.imu.rate_hz == 100.0 and params.dvl.rate_hz == 10.0
+    assert params.pressure.rate_hz == 20.0 and params.position_fix.rate_hz == 0.5
+
+
+def test_auvdh_carries_the_paper_depth_bias(auvdh):
+    assert sensor_params(auvdh).pressure.installation_bias_m == pytest.approx(0.3)
+
+
+@pytest.mark.parametrize(("roll", "pitch"), [(0.0, 0.0), (0.2, -0.1), (-0.5, 0.3)])
+def test_imu_at_rest_reads_gravity_reaction(auvdh, roll, pitch):
+    suite = SensorSuite(with_sensors(auvdh, NOISELESS))
+    x = make_state(position=(0, 0, 5), quaternion=quat.from_euler(roll, pitch, 1.0))
+    imu = first(suite.measure(0.0, x, np.zeros(6)), ImuMeasurement)
+    g = GRAVITY
+    expected = [g * math.sin(pitch), -g * math.sin(roll) * math.cos(pitch),
+                -g * math.cos(roll) * math.cos(pitch)]
+    np.testing.assert_allclose(imu.specific_force_frd, expected, atol=1e-12)
+    np.testing.assert_allclose(imu.gyro_frd, 0.0, atol=1e-15)
+    np.testing.assert_allclose(imu.q_ned_frd, x[3:7], atol=1e-12)
+
+
+def test_imu_turning_reads_centripetal_acceleration(auvdh):
+    suite = SensorSuite(with_sensors(auvdh, NOISELESS))
+    u, r = 0.8, 0.2
+    x = make_state(velocity=(u, 0, 0, 0, 0, r))
+    nu_dot = np.array([0.1, 0.0, 0.0, 0.0, 0.0, 0.0])
+    imu = first(suite.measure(0.0, x, nu_dot), ImuMeasurement)
+    # omega x v = (0, 0, r) x (u, 0, 0) = (0, r u, 0)
+    np.testing.assert_allclose(imu.specific_force_frd, [0.1, r * u, -GRAVITY], atol=1e-12)
+    np.testing.assert_allclose(imu.gyro_frd, [0, 0, r], atol=1e-15)
+
+
+def test_dvl_lever_arm_and_mounting(auvdh):
+    suite = SensorSuite(with_sensors(auvdh, NOISELESS))
+    x = make_state(position=(0, 0, 30), velocity=(0.5, 0.1, 0.0, 0.0, 0.0, 0.2))
+    dvl = first(suite.measure(0.0, x, np.zeros(6)), DvlMeasurement)
+    # v + omega x r = (0.5, 0.1, 0) + (0, 0, 0.2) x (-0.3, 0, 0.45) = (0.5, 0.04, 0)
+    c, s = math.cos(math.pi / 4), math.sin(math.pi / 4)
+    expected = [c * 0.5 + s * 0.04, -s * 0.5 + c * 0.04, 0.0]  # R_z(45 deg)^T
+    assert dvl.valid
+    np.testing.assert_allclose(dvl.velocity_frd, expected, atol=1e-12)
+
+
+@pytest.mark.parametrize(("depth", "valid"), [(25.0, True), (19.0, False), (49.0, False),
+                                              (48.5, True)])
+def test_dvl_bottom_lock_window(auvdh, depth, valid):
+    # seafloor at 50 m, DVL 0.45 m below the CG, lock for 0.7 m <= altitude <= 30 m
+    suite = SensorSuite(with_sensors(auvdh, NOISELESS))
+    dvl = first(suite.measure(0.0, make_state(position=(0, 0, depth)), np.zeros(6)),
+                DvlMeasurement)
+    assert dvl.valid is valid
+
+
+def test_pressure_is_absolute_with_installation_bias(auvdh):
+    suite = SensorSuite(with_sensors(auvdh, NOISELESS))
+    q = quat.from_euler(0.1, 0.0, 0.0)
+    x = make_state(position=(0, 0, 7.0), quaternion=q)
+    m = first(suite.measure(0.0, x, np.zeros(6)), PressureMeasurement)
+    z_sensor = 7.0 + (quat.rotation_matrix(q) @ [0.2, 0.3, -0.4])[2]
+    expected = 101325.0 + 1025.0 * GRAVITY * (z_sensor + 0.3)
+    assert m.pressure_pa == pytest.approx(expected, rel=1e-14)
+    assert depth_from_pressure(m.pressure_pa, suite.params) == pytest.approx(z_sensor + 0.3)
+
+
+def test_noise_statistics_match_the_datasheet_densities(auvdh):
+    suite = SensorSuite(auvdh, seed=11, position_fix=True)
+    p = suite.params
+    x = make_state(position=(0, 0, 10))
+    gyro, dvl, prs, fix = [], [], [], []
+    for k in range(4000):
+        for m in suite.measure(k * 0.01, x, np.zeros(6)):
+            if isinstance(m, ImuMeasurement):
+                gyro.append(m.gyro_frd)
+            elif isinstance(m, DvlMeasurement):
+                dvl.append(m.velocity_frd)
+            elif isinstance(m, PressureMeasurement):
+                prs.append(m.pressure_pa)
+            elif isinstance(m, PositionFixMeasurement):
+                fix.append(m.p_ned)
+    gyro_std = np.std(np.diff(np.array(gyro), axis=0), axis=0) / math.sqrt(2.0)
+    np.testing.assert_allclose(gyro_std, p.imu.gyro_noise_density * 10.0, rtol=0.1)
+    assert np.std(dvl) == pytest.approx(p.dvl.noise_std, rel=0.15)
+    assert np.std(prs) == pytest.approx(p.pressure.noise_std_pa, rel=0.15)
+    assert len(fix) == 20
+
+
+def test_bias_random_walk_increments(auvdh):
+    sensors = {"imu": {**NOISELESS["imu"], "gyro_bias_random_walk": 1e-4}}
+    suite = SensorSuite(with_sensors(auvdh, sensors), seed=3)
+    x = make_state()
+    gyro = np.array([first(suite.measure(k * 0.01, x, np.zeros(6)), ImuMeasurement).gyro_frd
+                     for k in range(3000)])
+    assert np.std(np.diff(gyro, axis=0)) == pytest.approx(1e-4 * math.sqrt(0.01), rel=0.1)
+
+
+def test_schedule_on_integer_nanoseconds(auvdh):
+    suite = SensorSuite(auvdh, seed=0, position_fix=True)
+    counts = {ImuMeasurement: 0, DvlMeasurement: 0, PressureMeasurement: 0,
+              PositionFixMeasurement: 0}
+    x = make_state(position=(0, 0, 10))
+    for k in range(2000):  # 10 s at 200 Hz
+        for m in suite.measure(k * 0.005, x, np.zeros(6)):
+            counts[type(m)] += 1
+            assert m.stamp_ns % round(1e9 / getattr(suite.params, {
+                ImuMeasurement: "imu", DvlMeasurement: "dvl", PressureMeasurement: "pressure",
+                PositionFixMeasurement: "position_fix"}[type(m)]).rate_hz) == 0
+    assert counts == {ImuMeasurement: 1000, DvlMeasurement: 100, PressureMeasurement: 200,
+                      PositionFixMeasurement: 5}
+
+
+def test_rates_override_and_fix_off_by_default(auvdh):
+    suite = SensorSuite(auvdh, rates={"imu": 50.0})
+    x = make_state(position=(0, 0, 10))
+    ms = [m for k in range(300) for m in suite.measure(k * 0.01, x, np.zeros(6))]
+    assert sum(isinstance(m, ImuMeasurement) for m in ms) == 150
+    assert not any(isinstance(m, PositionFixMeasurement) for m in ms)
+    with pytest.raises(SensorConfigError, match="rates"):
+        SensorSuite(auvdh, rates={"sonar": 5.0})
+    with pytest.raises(SensorConfigError, match="imu"):
+        SensorSuite(auvdh, rates={"imu": 0.0})
+
+
+def test_same_seed_same_measurements(auvdh):
+    x = make_state(position=(0, 0, 10), velocity=(0.5, 0, 0, 0, 0, 0.1))
+
+    def run(seed):
+        suite = SensorSuite(auvdh, seed=seed)
+        return np.concatenate([np.atleast_1d(getattr(m, f)).ravel() for k in range(50)
+                               for m in suite.measure(k * 0.01, x, np.zeros(6))
+                               for f in ("t",) + (("gyro_frd",) if isinstance(m, ImuMeasurement)
+                                                  else ())])
+
+    np.testing.assert_array_equal(run(4), run(4))
+    assert not np.array_equal(run(4), run(5))
+
+
+def test_inputs_are_not_mutated(auvdh):
+    suite = SensorSuite(auvdh)
+    x = make_state(position=(0, 0, 10))
+    nu_dot = np.zeros(6)
+    x0, n0 = x.copy(), nu_dot.copy()
+    suite.measure(0.0, x, nu_dot)
+    np.testing.assert_array_equal(x, x0)
+    np.testing.assert_array_equal(nu_dot, n0)
+    with pytest.raises(ValueError, match="finite"):
+        suite.measure(0.01, np.full(13, np.nan), nu_dot)
+
+
+@pytest.mark.parametrize(("sensors", "match"), [
+    ({"sonar": {}}, r"unknown sensor\(s\) \['sonar'\]"),
+    ({"imu": {"rate": 100}}, r"unknown key\(s\) \['rate'\] in sensors.imu"),
+    ({"imu": {"rate_hz": -1.0}}, r"sensors.imu.rate_hz' must be > 0"),
+    ({"dvl": {"noise_std": -0.1}}, r"sensors.dvl.noise_std' must be >= 0"),
+    ({"dvl": {"lever_arm": [1.0, 2.0]}}, r"sensors.dvl.lever_arm' must be 3 finite numbers"),
+    ({"imu": {"provide_orientation": "yes"}}, r"provide_orientation' must be true or false"),
+    ({"pressure": {"noise_std_pa": "loud"}}, r"noise_std_pa' must be a number"),
+    ({"dvl": {"min_altitude_m": 5.0, "max_altitude_m": 2.0}}, r"min_altitude_m < max_altitude_m"),
+    ({"imu": [1, 2]}, r"sensors.imu' must be a mapping"),
+])
+def test_bad_sensor_sections_are_refused(auvdh, sensors, match):
+    with pytest.raises(SensorConfigError, match=match) as info:
+        SensorSuite(with_sensors(auvdh, sensors))
+    assert "auvdh.yaml" in str(info.value)
+
+
+def test_negative_installation_bias_is_allowed(auvdh):
+    params = sensor_params(with_sensors(auvdh, {"pressure": {"installation_bias_m": -0.2}}))
+    assert params.pressure.installation_bias_m == -0.2
