@@ -1,0 +1,281 @@
+"""Error-state EKF: analytic prediction and update, gating, replay buffer, validation."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from auv_control.ekf import (
+    ERROR_STATE_SIZE,
+    EkfConfigError,
+    EkfInputError,
+    EkfParams,
+    ErrorStateEkf,
+)
+from auv_dynamics import quaternion as quat
+from auv_dynamics.model import make_state
+from auv_dynamics.sensors import (
+    DvlMeasurement,
+    ImuMeasurement,
+    PositionFixMeasurement,
+    PressureMeasurement,
+    SensorSuite,
+)
+from auv_dynamics.vehicle import GRAVITY, load_vehicle
+
+G = GRAVITY
+AT_REST = np.array([0.0, 0.0, -G])  # level specific force, FRD
+
+
+def imu(t, gyro=(0.0, 0.0, 0.0), accel=AT_REST):
+    return ImuMeasurement(t, None, np.array(gyro, float), np.array(accel, float), 0.0, 0.0, -1.0)
+
+
+def quiet_params(**kw):
+    """No process noise, no lever arms: the filter is a deterministic integrator."""
+    base = dict(gyro_noise_density=0.0, accel_noise_density=0.0, gyro_bias_random_walk=0.0,
+                accel_bias_random_walk=0.0, depth_bias_random_walk=0.0)
+    return EkfParams().replace(**{**base, **kw})
+
+
+@pytest.fixture(scope="module")
+def auvdh():
+    return load_vehicle("auvdh")
+
+
+def test_predict_integrates_constant_acceleration_exactly():
+    ekf = ErrorStateEkf(quiet_params())
+    ekf.initialize(0.0, [1.0, 2.0, 3.0], quat.IDENTITY, [0.5, 0.0, 0.0],
+                   np.zeros(ERROR_STATE_SIZE))
+    a = np.array([0.2, -0.1, 0.05])
+    for k in range(201):
+        ekf.predict(imu(k * 0.01, accel=AT_REST + a))
+    t = 2.0
+    x = ekf.state()
+    np.testing.assert_allclose(x[0:3], [1.0 + 0.5 * t + 0.1 * t * t, 2.0 - 0.05 * t * t,
+                                        3.0 + 0.025 * t * t], atol=1e-12)
+    np.testing.assert_allclose(x[7:10], [0.5 + 0.2 * t, -0.1 * t, 0.05 * t], atol=1e-12)
+
+
+def test_predict_integrates_a_constant_turn():
+    ekf = ErrorStateEkf(quiet_params())
+    ekf.initialize(0.0, np.zeros(3), quat.IDENTITY, np.zeros(3), np.zeros(ERROR_STATE_SIZE))
+    r = 0.3
+    for k in range(501):
+        ekf.predict(imu(k * 0.01, gyro=(0.0, 0.0, r)))
+    np.testing.assert_allclose(quat.to_euler(ekf.state()[3:7]), [0.0, 0.0, 5.0 * r], atol=1e-12)
+    np.testing.assert_allclose(ekf.state()[10:13], [0.0, 0.0, r], atol=1e-15)
+
+
+def test_vertical_velocity_variance_is_a_random_walk():
+    # level and at rest, dv_z is driven only by the accelerometer noise: var = s_a^2 t
+    s_a = 2e-3
+    ekf = ErrorStateEkf(quiet_params(accel_noise_density=s_a, gyro_noise_density=1e-4))
+    ekf.initialize(0.0, np.zeros(3), quat.IDENTITY, np.zeros(3), np.zeros(ERROR_STATE_SIZE))
+    for k in range(1001):
+        ekf.predict(imu(k * 0.01))
+    p = ekf.covariance()
+    assert p[5, 5] == pytest.approx(s_a ** 2 * 10.0, rel=1e-9)
+    assert p[3, 3] > p[5, 5]  # horizontal also gets tilt error through gravity
+    np.testing.assert_allclose(p, p.T, atol=0.0)
+
+
+def test_position_update_is_the_weighted_mean():
+    ekf = ErrorStateEkf(quiet_params(gate_probability=0.999999))
+    p0 = np.full(ERROR_STATE_SIZE, 1e-6)
+    p0[0:3] = [4.0, 1.0, 0.25]
+    ekf.initialize(0.0, [0.0, 0.0, 10.0], quat.IDENTITY, np.zeros(3), p0)
+    ekf.predict(imu(0.0))
+    r = np.array([1.0, 1.0, 0.25])
+    z = np.array([1.0, -1.0, 10.5])
+    ekf.update_position(PositionFixMeasurement(0.0, z, np.diag(r)))
+    prior = np.array([0.0, 0.0, 10.0])
+    expected = prior + p0[0:3] / (p0[0:3] + r) * (z - prior)
+    np.testing.assert_allclose(ekf.state()[0:3], expected, atol=1e-12)
+    np.testing.assert_allclose(np.diag(ekf.covariance())[0:3], p0[0:3] * r / (p0[0:3] + r),
+                               rtol=1e-9)
+    assert ekf.counters()["position"] == 1
+
+
+def test_depth_update_reads_pressure_and_bias():
+    params = quiet_params(depth_bias=0.3, initial_depth_bias_std=1e-6)
+    ekf = ErrorStateEkf(params)
+    p0 = np.diag(params.initial_covariance()).copy()
+    p0[2] = 1.0
+    ekf.initialize(0.0, [0.0, 0.0, 5.0], quat.IDENTITY, np.zeros(3), p0)
+    ekf.predict(imu(0.0))
+    rho_g = params.water_density * params.gravity
+    pressure = params.atmospheric_pressure_pa + rho_g * (6.0 + 0.3)  # true depth 6 m
+    ekf.update_depth(PressureMeasurement(0.0, pressure, (1e-3 * rho_g) ** 2))
+    assert ekf.state()[2] == pytest.approx(5.0 + 1.0 / (1.0 + 1e-6), abs=1e-6)
+
+
+def test_dvl_update_fixes_velocity_in_the_body_frame():
+    params = quiet_params(dvl_mounting_rpy_deg=(0.0, 0.0, 45.0), dvl_lever_arm=(0.0, 0.0, 0.0))
+    ekf = ErrorStateEkf(params)
+    p0 = np.full(ERROR_STATE_SIZE, 1e-10)
+    p0[3:6] = 1.0
+    yaw = math.radians(30.0)
+    ekf.initialize(0.0, np.zeros(3), quat.from_euler(0, 0, yaw), np.zeros(3), p0)
+    ekf.predict(imu(0.0))
+    c, s = math.cos(math.pi / 4), math.sin(math.pi / 4)
+    v_body = np.array([0.6, 0.1, 0.0])
+    v_dvl = np.array([c * v_body[0] + s * v_body[1], -s * v_body[0] + c * v_body[1], 0.0])
+    ekf.update_dvl(DvlMeasurement(0.0, v_dvl, 1e-8, True))
+    np.testing.assert_allclose(ekf.state()[7:10], v_body, atol=1e-6)
+
+
+def test_outliers_are_gated_and_counted():
+    ekf = ErrorStateEkf(quiet_params(max_consecutive_rejections=3))
+    ekf.initialize(0.0, [0.0, 0.0, 5.0], quat.IDENTITY, np.zeros(3))
+    ekf.predict(imu(0.0))
+    before = ekf.state()
+    ekf.update_dvl(DvlMeasurement(0.0, np.array([2.0, 0.0, 0.0]), 1e-4, True))
+    ekf.update_position(PositionFixMeasurement(0.0, np.array([30.0, 0.0, 5.0]), np.eye(3)))
+    np.testing.assert_array_equal(ekf.state(), before)
+    c = ekf.counters()
+    assert c["dvl_rejected"] == 1 and c["position_rejected"] == 1 and c["dvl"] == 0
+    assert ekf.rejected_outliers == 2
+    # after max_consecutive_rejections in a row the next one is fused (no lock-out)
+    for _ in range(3):
+        ekf.update_dvl(DvlMeasurement(0.0, np.array([2.0, 0.0, 0.0]), 1e-4, True))
+    c = ekf.counters()
+    assert c["dvl_rejected"] == 3 and c["dvl"] == 1
+    assert ekf.state()[7] > 1.0
+
+
+def test_invalid_dvl_is_ignored():
+    ekf = ErrorStateEkf(quiet_params())
+    ekf.initialize(0.0, np.zeros(3), quat.IDENTITY, np.zeros(3))
+    ekf.predict(imu(0.0))
+    p = ekf.covariance()
+    ekf.update_dvl(DvlMeasurement(0.0, np.zeros(3), 1e-4, False))
+    np.testing.assert_array_equal(ekf.covariance(), p)
+    assert ekf.counters()["dvl_invalid"] == 1
+
+
+def _sequence(auvdh, seconds=4.0):
+    suite = SensorSuite(auvdh, seed=9)
+    x = make_state(position=(0, 0, 10), velocity=(0.5, 0.0, 0.0, 0.0, 0.0, 0.05))
+    out = []
+    for k in range(round(seconds * 100) + 1):
+        out.extend(suite.measure(k * 0.01, x, np.zeros(6)))
+    return x, out
+
+
+def _feed(ekf, measurements):
+    for m in measurements:
+        {ImuMeasurement: ekf.predict, DvlMeasurement: ekf.update_dvl,
+         PressureMeasurement: ekf.update_depth,
+         PositionFixMeasurement: ekf.update_position}[type(m)](m)
+
+
+def test_late_measurements_replay_to_the_in_order_result(auvdh):
+    x, ms = _sequence(auvdh)
+    start = dict(t=0.0, p_ned=x[0:3], q=x[3:7], v_ned=[0.5, 0.0, 0.0])
+    in_order = ErrorStateEkf(auvdh)
+    in_order.initialize(**start)
+    _feed(in_order, ms)
+    # hold every DVL and pressure sample back by 0.35 s
+    delayed = ErrorStateEkf(auvdh)
+    delayed.initialize(**start)
+    held = []
+    for m in ms:
+        if isinstance(m, ImuMeasurement):
+            delayed.predict(m)
+            while held and held[0].t <= m.t - 0.35:
+                _feed(delayed, [held.pop(0)])
+        else:
+            held.append(m)
+    _feed(delayed, held)
+    np.testing.assert_allclose(delayed.state(), in_order.state(), atol=1e-12)
+    np.testing.assert_allclose(delayed.covariance(), in_order.covariance(), atol=1e-15)
+    assert delayed.counters()["replays"] > 50
+    assert delayed.counters()["dvl"] == in_order.counters()["dvl"]
+
+
+def test_too_late_measurements_are_dropped(auvdh):
+    x, ms = _sequence(auvdh, seconds=3.0)
+    ekf = ErrorStateEkf(auvdh, buffer_seconds=0.5)
+    ekf.initialize(0.0, x[0:3], x[3:7], [0.5, 0.0, 0.0])
+    _feed(ekf, [m for m in ms if isinstance(m, ImuMeasurement)])
+    state = ekf.state()
+    _feed(ekf, [m for m in ms if isinstance(m, DvlMeasurement) and m.t < 2.0])
+    np.testing.assert_array_equal(ekf.state(), state)
+    assert ekf.counters()["late_dropped"] == 20
+
+
+def test_stationary_vehicle_stays_put_and_is_consistent(auvdh):
+    suite = SensorSuite(auvdh, seed=21)
+    x = make_state(position=(2.0, -1.0, 10.0), quaternion=quat.from_euler(0.02, -0.01, 0.7))
+    ekf = ErrorStateEkf(auvdh)
+    ekf.initialize(0.0, x[0:3], x[3:7], np.zeros(3))
+    nees = []
+    for k in range(3001):
+        _feed(ekf, suite.measure(k * 0.01, x, np.zeros(6)))
+        if k % 100 == 0:
+            nees.append(ekf.nees(x))
+    est = ekf.state()
+    assert np.linalg.norm(est[0:3] - x[0:3]) < 0.05
+    assert np.linalg.norm(est[7:10]) < 0.01
+    assert math.degrees(np.linalg.norm(quat.attitude_error(x[3:7], est[3:7]))) < 0.2
+    assert 1.0 < np.mean(nees) < 25.0
+    p = ekf.covariance()
+    assert np.linalg.eigvalsh(p).min() > 0.0
+    # the estimated gyro bias approaches the simulated one on the observable axes
+    gyro_bias = ekf.nominal()["gyro_bias"]
+    assert abs(gyro_bias[0] - suite.gyro_bias[0]) < abs(suite.gyro_bias[0]) + 3e-6
+
+
+def test_state_reports_body_velocity_and_corrected_rate():
+    ekf = ErrorStateEkf(quiet_params())
+    yaw = math.radians(90.0)
+    ekf.initialize(0.0, np.zeros(3), quat.from_euler(0, 0, yaw), [0.0, 1.0, 0.0])
+    ekf.predict(imu(0.0, gyro=(0.01, 0.02, 0.03)))
+    x = ekf.state()
+    np.testing.assert_allclose(x[7:10], [1.0, 0.0, 0.0], atol=1e-12)  # east = forward
+    np.testing.assert_allclose(x[10:13], [0.01, 0.02, 0.03], atol=1e-15)
+    pose = ekf.pose_covariance_ned()
+    assert pose.shape == (6, 6) and np.allclose(pose, pose.T)
+    assert ekf.twist_covariance_frd(1e-6).shape == (6, 6)
+
+
+def test_parameters_from_the_vehicle_file(auvdh):
+    params = ErrorStateEkf(auvdh).params
+    assert params.depth_bias == pytest.approx(0.3)
+    assert params.dvl_mounting_rpy_deg == (0.0, 0.0, 45.0)
+    assert ErrorStateEkf(auvdh, gate_probability=0.99).params.gate_probability == 0.99
+
+
+@pytest.mark.parametrize(("overrides", "match"), [
+    ({"gate_probability": 1.5}, "gate_probability"),
+    ({"gyro_noise_density": -1.0}, "gyro_noise_density"),
+    ({"accel_noise_density": float("nan")}, "accel_noise_density"),
+    ({"dvl_lever_arm": (1.0, 2.0)}, "dvl_lever_arm"),
+    ({"buffer_seconds": 0.0}, "buffer_seconds"),
+    ({"kalman_gain": 1.0}, "kalman_gain"),
+])
+def test_bad_parameters_are_refused(auvdh, overrides, match):
+    with pytest.raises(EkfConfigError, match=match):
+        ErrorStateEkf(auvdh, **overrides)
+
+
+def test_bad_inputs_are_refused():
+    ekf = ErrorStateEkf(EkfParams())
+    with pytest.raises(EkfInputError, match="not initialised"):
+        ekf.predict(imu(0.0))
+    with pytest.raises(EkfInputError, match="P0"):
+        ekf.initialize(0.0, np.zeros(3), quat.IDENTITY, np.zeros(3), np.eye(3))
+    ekf.initialize(0.0, np.zeros(3), quat.IDENTITY, np.zeros(3))
+    with pytest.raises(EkfInputError, match="gyro"):
+        ekf.predict(imu(0.01, gyro=(np.nan, 0.0, 0.0)))
+    with pytest.raises(EkfInputError, match="covariance"):
+        ekf.update_position(PositionFixMeasurement(0.0, np.zeros(3), -np.eye(3)))
+    with pytest.raises(EkfInputError, match="pressure"):
+        ekf.update_depth(PressureMeasurement(0.0, float("inf"), 1.0))
+    with pytest.raises(EkfInputError, match="initial attitude"):
+        ekf.initialize(0.0, np.zeros(3), np.zeros(4), np.zeros(3))
+    with pytest.raises(EkfConfigError):
+        ErrorStateEkf("auvdh")  # a name is not a Vehicle
