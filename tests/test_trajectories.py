@@ -18,6 +18,7 @@ from auv_control.trajectories import (
     goto,
     lawnmower,
     limit_violations,
+    make_pose,
     make_trajectory,
     minimum_duration,
     pose_from_yaw,
@@ -26,6 +27,7 @@ from auv_control.trajectories import (
     slerp,
     waypoints,
 )
+from auv_control.trajectories.base import body_peaks
 from auv_control.trajectories.profile import (
     PEAK_ACCELERATION,
     PEAK_RATE,
@@ -274,6 +276,19 @@ def test_goto_duration_scales_and_respects_a_longer_request() -> None:
     same = goto(start, start, V8)
     assert same.duration == 0.0
     assert_allclose(same.sample(3.0).position, start.position)
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_goto_duration_is_the_shortest_within_the_limits_in_6_dof(seed: int) -> None:
+    rng = np.random.default_rng(seed)
+    start = make_pose(rng.uniform(-5, 5, 3) + [0, 0, 10], quat.from_euler(*rng.uniform(-1, 1, 3)))
+    target = make_pose(rng.uniform(-5, 5, 3) + [0, 0, 10],
+                       quat.from_euler(*rng.uniform(-1, 1, 3)))
+    tr = goto(start, target, V8)
+    times = np.linspace(0.0, tr.duration, 3001)
+    vel, acc = body_peaks(tr, times)
+    use = max(np.max(vel / V8.limits.max_velocity), np.max(acc / V8.limits.max_acceleration))
+    assert 0.99 < use <= 1.0
 
 
 def test_goto_does_not_keep_references_to_its_inputs() -> None:

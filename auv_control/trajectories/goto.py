@@ -21,7 +21,9 @@ from auv_dynamics import quaternion as quat
 from auv_dynamics.vehicle import Vehicle, VehicleLimits
 
 #: Normalised times at which the unit-duration move is checked against the limits.
-_CHECK_GRID = np.linspace(0.0, 1.0, 801)
+_CHECK_GRID = np.linspace(0.0, 1.0, 2001)
+#: The minimum-jerk profile on that grid, columns s, s', s''.
+_CHECK_PROFILE = np.array([min_jerk(float(tau)) for tau in _CHECK_GRID])
 #: Relative allowance for the grid missing the exact peak between two samples.
 _GRID_MARGIN = 1.0 + 1e-3
 
@@ -79,14 +81,19 @@ def minimum_duration(start: Pose, target: Pose, limits: VehicleLimits) -> float:
     then ``T = max_i(V_i / v_max_i, sqrt(A_i / a_max_i))``.
     """
     unit = Goto(start, target, 1.0)
-    vel = np.zeros(6)
-    acc = np.zeros(6)
-    for tau in _CHECK_GRID:
-        s = unit._shape(*min_jerk(float(tau)))
-        vel = np.maximum(vel, np.abs(s.velocity))
-        acc = np.maximum(acc, np.abs(s.acceleration))
-    vel *= _GRID_MARGIN
-    acc *= _GRID_MARGIN
+    value, rate, accel = _CHECK_PROFILE[:, 0:1], _CHECK_PROFILE[:, 1:2], _CHECK_PROFILE[:, 2:3]
+    # displacement in the start body frame, then in the desired frame R(s phi)^T (Rodrigues)
+    d0 = quat.rotation_matrix(unit.start.quaternion).T @ unit.displacement
+    angle = float(np.linalg.norm(unit.rotation))
+    axis = unit.rotation / angle if angle > 0.0 else np.zeros(3)
+    theta = value * angle
+    d_body = (np.cos(theta) * d0 - np.sin(theta) * np.cross(axis, d0)
+              + (1.0 - np.cos(theta)) * float(axis @ d0) * axis)
+    v_lin = rate * d_body
+    omega = rate * unit.rotation
+    a_lin = accel * d_body - np.cross(omega, v_lin)
+    vel = np.max(np.abs(np.hstack([v_lin, omega])), axis=0) * _GRID_MARGIN
+    acc = np.max(np.abs(np.hstack([a_lin, accel * unit.rotation])), axis=0) * _GRID_MARGIN
     return float(max(np.max(vel / limits.max_velocity),
                      math.sqrt(float(np.max(acc / limits.max_acceleration)))))
 
