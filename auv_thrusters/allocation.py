@@ -1,0 +1,438 @@
+"""Thrust allocation: weighted pseudo-inverse, then prioritised bounded least squares.
+
+A body wrench request ``tau`` (FRD, N and N m) is mapped to thrusts ``u`` (N) with
+the configuration matrix ``B`` (:func:`auv_thrusters.configuration_matrix`,
+``tau = B u``, paper 001 eq. 6, paper 000 eq. 7):
+
+1. **Feasible request**: the weighted minimum-norm solution (Fossen 2021, eq. 11.37)
+
+   .. math:: u = W^{-1} B^T (B W^{-1} B^T)^{-1} \\tau = W^{-1/2} (B W^{-1/2})^+ \\tau
+
+   is used when it realises ``tau`` exactly and every thrust is inside its bounds.
+2. **Otherwise** (saturation, or too few working thrusters) the wrench error is
+   minimised level by level (lexicographic, or "prioritised", least squares). The
+   axes ``[X Y Z K M N]`` are grouped by their ``priority`` value (lower first;
+   default: roll and pitch moments, then heave, then surge, sway and yaw). Level
+   ``k`` with axis set ``R_k`` solves
+
+   .. math:: \\min_u \\; \\lVert B_{R_k} u - \\tau_{R_k} \\rVert^2 + \\epsilon\\, u^T W u
+             \\quad \\text{s.t.} \\quad B_{R_j} u = B_{R_j} u_{k-1} \\;(j < k),
+             \\quad lo_i \\le u_i \\le hi_i
+
+   so a lower level can never spend what a higher one achieved: a saturated surge
+   request never costs roll or pitch. Each level is a small convex QP solved exactly
+   by a primal active-set method (:func:`solve_box_qp`). ``epsilon`` (1e-8 of the
+   largest diagonal of ``B_{R_k}^T B_{R_k}``) makes every level's solution unique.
+   Clipping the pseudo-inverse instead would distort the wrench and create roll and
+   pitch moments nobody asked for.
+
+Bounds are the thrusters' asymmetric ``[min_thrust, max_thrust]``, intersected
+with ``previous +- rate_limit * dt`` when a rate limit is set; failed thrusters
+are held at zero and the others re-allocate.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+from scipy.linalg.lapack import dgesv as _dgesv
+from scipy.linalg.lapack import dposv as _dposv
+
+from auv_dynamics.vehicle import Vehicle
+from auv_thrusters.configuration import configuration_matrix, thrust_bounds, thruster_indices
+
+FloatArray = NDArray[np.float64]
+
+#: Default priority rank of each axis [X, Y, Z, K, M, N]: roll and pitch, then heave, then the rest.
+DEFAULT_PRIORITY = (2, 2, 1, 0, 0, 2)
+_REGULARISATION = 1e-8
+_EXACT_TOLERANCE = 1e-7
+
+
+class AllocationError(ValueError):
+    """An allocator argument or wrench request is invalid (the message names it)."""
+
+
+@dataclass(frozen=True)
+class Allocation:
+    """Result of one allocation, all arrays new."""
+
+    thrusts: FloatArray  #: (n,) N, vehicle-file order, failed thrusters 0
+    tau_achieved: FloatArray  #: (6,) body FRD wrench ``B u`` actually produced
+    tau_error: FloatArray  #: (6,) ``tau_achieved - tau_requested``
+    bounded: bool  #: True when the bounded solver was needed (pseudo-inverse out of bounds)
+    saturated: bool  #: True when the request could not be realised exactly
+    iterations: int  #: active-set iterations over all levels (0 for the pseudo-inverse)
+
+
+def solve_box_qp(
+    hessian: FloatArray,
+    gradient: FloatArray,
+    lo: FloatArray,
+    hi: FloatArray,
+    x0: FloatArray,
+    *,
+    equality: FloatArray | None = None,
+    working_set: Sequence[int] | None = None,
+    max_iterations: int | None = None,
+) -> tuple[FloatArray, int]:
+    """Minimise ``0.5 x^T H x - g^T x`` on the box ``lo <= x <= hi``, keeping ``A x = A x0``.
+
+    Primal active-set method (Nocedal & Wright 2006, algorithm 16.3) for bounds
+    plus optional equality constraints ``A`` that hold at the start point: on the
+    current free set take the equality-constrained Newton step (its KKT system);
+    if it leaves the box, stop at the first bound and fix that variable; otherwise
+    release the fixed variable whose Lagrange multiplier has the wrong sign, until
+    the KKT conditions hold.
+
+    Parameters
+    ----------
+    hessian, gradient
+        ``H`` (n x n, symmetric positive definite) and ``g`` (n,).
+    lo, hi
+        Bounds (n,), ``lo <= hi``.
+    x0
+        Start point, clipped into the box.
+    equality
+        ``A`` (k x n) or None: the values ``A x0`` are kept.
+    working_set
+        Optional start working set, one entry per variable: -1 fixed on its lower
+        bound, +1 on its upper bound, 0 free (a warm start, e.g. the previous
+        solution's). Entries that do not sit on their bound, or that would make the
+        working set linearly dependent with ``A``, start free. Default: all free.
+    max_iterations
+        Safeguard (default ``4 n + 10``); the last feasible iterate is returned.
+
+    Returns
+    -------
+    tuple
+        ``(x, iterations)``, ``x`` a new array inside the box.
+    """
+    x, iterations, _ = _box_qp(hessian, gradient, lo, hi, x0, equality, working_set,
+                               max_iterations)
+    return x, iterations
+
+
+def _box_qp(
+    hessian: FloatArray,
+    gradient: FloatArray,
+    lo: FloatArray,
+    hi: FloatArray,
+    x0: FloatArray,
+    equality: FloatArray | None,
+    working_set: Sequence[int] | None,
+    max_iterations: int | None,
+) -> tuple[FloatArray, int, list[int]]:
+    """:func:`solve_box_qp` that also returns the final working set."""
+    h = np.asarray(hessian, dtype=float)
+    g = np.asarray(gradient, dtype=float)
+    n = g.shape[0]
+    k_eq = 0 if equality is None else int(np.shape(equality)[0])
+    a = np.asarray(equality, dtype=float) if k_eq else None
+    x = np.clip(np.array(x0, dtype=float), lo, hi)
+    if a is not None:
+        # Full KKT matrix [[H, A^T], [A, 0]]; each iteration takes its free rows/columns.
+        kkt = np.zeros((n + k_eq, n + k_eq))
+        kkt[:n, :n] = h
+        kkt[:n, n:] = a.T
+        kkt[n:, :n] = a
+        tail = list(range(n, n + k_eq))
+    # The bookkeeping runs on Python lists (n is a handful of thrusters); numpy does
+    # the matrix-vector products and LAPACK the solves.
+    lo_l = np.asarray(lo, dtype=float).tolist()
+    hi_l = np.asarray(hi, dtype=float).tolist()
+    x_l = x.tolist()
+    # status: -1 fixed on the lower bound, +1 fixed on the upper bound, 0 free. All
+    # start free; a bound joins the working set only when a step runs into it, which
+    # keeps the working set (with A) linearly independent and the multipliers unique.
+    status = _start_status(working_set, x_l, lo_l, hi_l, a)
+    limit = max_iterations if max_iterations is not None else 4 * n + 10
+    tolerance = 1e-11 * (1.0 + float(abs(g).max()) + float(abs(h).max()) * max(map(abs, x_l)))
+    tiny = 1e-12 * (1.0 + max(map(abs, x_l)) + max(map(abs, lo_l)) + max(map(abs, hi_l)))
+    iterations = 0
+    while iterations < limit:
+        iterations += 1
+        free = [i for i in range(n) if status[i] == 0]
+        m = len(free)
+        multiplier = None
+        if m:
+            grad_free = (h[free] @ x - g[free])
+            if a is None:
+                step = _solve_spd(h.take(free, 0).take(free, 1), -grad_free).tolist()
+            else:
+                index = free + tail
+                rhs = np.zeros(m + k_eq)
+                rhs[:m] = -grad_free
+                solution = _solve_general(kkt.take(index, 0).take(index, 1), rhs)
+                step = solution[:m].tolist()
+                multiplier = -solution[m:]
+            if max(map(abs, step)) <= tiny:
+                step = [0.0] * m  # no freedom left: a rounding-level step is none
+            alpha = 1.0
+            block = -1
+            block_low = False
+            for j, i in enumerate(free):
+                sj = step[j]
+                if sj < 0.0 and x_l[i] + sj < lo_l[i]:
+                    r = (lo_l[i] - x_l[i]) / sj
+                    if r < alpha:
+                        alpha, block, block_low = r, i, True
+                elif sj > 0.0 and x_l[i] + sj > hi_l[i]:
+                    r = (hi_l[i] - x_l[i]) / sj
+                    if r < alpha:
+                        alpha, block, block_low = r, i, False
+            alpha = max(alpha, 0.0)
+            for j, i in enumerate(free):
+                x_l[i] = min(max(x_l[i] + alpha * step[j], lo_l[i]), hi_l[i])
+            if block >= 0:
+                x_l[block] = lo_l[block] if block_low else hi_l[block]
+                status[block] = -1 if block_low else 1
+            x = np.array(x_l)
+            if block >= 0:
+                continue
+        if m == n:
+            return x, iterations, status
+        grad = h @ x - g
+        if multiplier is not None:
+            grad = grad - multiplier @ a
+        grad_l = grad.tolist()
+        # On a lower bound the multiplier must be >= 0, on an upper bound <= 0;
+        # otherwise moving that variable inwards lowers the cost.
+        worst = tolerance
+        release = -1
+        for i in range(n):
+            if status[i] and grad_l[i] * status[i] > worst:
+                worst = grad_l[i] * status[i]
+                release = i
+        if release < 0:
+            return x, iterations, status
+        status[release] = 0
+    return x, iterations, status
+
+
+def _start_status(working_set: Sequence[int] | None, x: list[float], lo: list[float],
+                  hi: list[float], a: FloatArray | None) -> list[int]:
+    """Start working set: the requested bounds that hold at ``x`` and keep ``A_F`` full rank."""
+    n = len(x)
+    if working_set is None:
+        return [0] * n
+    status = [0] * n
+    for i, s in enumerate(working_set):
+        if (s < 0 and x[i] <= lo[i]) or (s > 0 and x[i] >= hi[i]):
+            status[i] = -1 if s < 0 else 1
+    if a is not None:
+        rows = a.shape[0]
+        for i in reversed(range(n)):
+            free = [j for j in range(n) if status[j] == 0]
+            if len(free) >= rows and np.linalg.matrix_rank(a[:, free]) == rows:
+                break
+            status[i] = 0
+    return status
+
+
+def _solve_spd(a: FloatArray, b: FloatArray) -> FloatArray:
+    """Solve ``a x = b`` for a small symmetric positive definite ``a`` (LAPACK dposv)."""
+    _, solution, info = _dposv(a, b)
+    if info != 0:
+        return np.linalg.solve(a, b)
+    return solution
+
+
+def _solve_general(a: FloatArray, b: FloatArray) -> FloatArray:
+    """Solve a small square system (LAPACK dgesv), least squares if it is singular.
+
+    Used for the KKT system ``[[H_FF, A_F^T], [A_F, 0]] [p; -lambda] = [-grad_F; 0]``
+    of the free set: nonsingular while ``A_F`` has full row rank.
+    """
+    _, _, solution, info = _dgesv(a, b)
+    if info != 0 or not np.all(np.isfinite(solution)):
+        return np.linalg.lstsq(a, b, rcond=1e-12)[0]
+    return solution
+
+
+def _row_basis(a: FloatArray) -> FloatArray | None:
+    """Orthonormal basis (rows) of the row space of ``a``; None if ``a`` is empty or zero."""
+    if a.size == 0:
+        return None
+    _, s, vt = np.linalg.svd(a, full_matrices=False)
+    rank = int(np.sum(s > s[0] * 1e-10)) if s.size and s[0] > 0.0 else 0
+    return vt[:rank].copy() if rank else None
+
+
+def _vector(values: ArrayLike | None, size: int, what: str, *, positive: bool) -> FloatArray:
+    try:
+        arr = np.array(values, dtype=float).reshape(-1)
+    except (TypeError, ValueError) as exc:
+        raise AllocationError(f"{what} is not numeric: {values!r}") from exc
+    if arr.shape != (size,):
+        raise AllocationError(f"{what} needs {size} values, got {arr.shape[0]}")
+    if not np.all(np.isfinite(arr)) or (positive and np.any(arr <= 0.0)):
+        kind = "finite and positive" if positive else "finite"
+        raise AllocationError(f"{what} must be {kind}, got {arr.tolist()}")
+    return arr
+
+
+class Allocator:
+    """Saturation-aware, prioritised thrust allocation for one vehicle.
+
+    Parameters
+    ----------
+    vehicle
+        Vehicle (configuration matrix and thrust bounds come from its file).
+    weights
+        Per-thruster cost weights ``W`` (n, positive; default all 1). A larger
+        weight makes a thruster less used.
+    priority
+        Rank of each wrench axis ``[X Y Z K M N]`` when the request saturates
+        (6 numbers, lower first, equal ranks share a level); default
+        :data:`DEFAULT_PRIORITY` = roll and pitch, then heave, then the rest.
+    rate_limit
+        Largest thrust change, N/s (None: off). Applied when ``allocate`` gets ``dt``.
+    failed
+        Names of failed thrusters (held at zero, the others re-allocate).
+
+    Raises
+    ------
+    AllocationError
+        For weights, priority or rate limit of the wrong size or sign.
+    UnknownThrusterError
+        For a failed-thruster name the vehicle does not have.
+
+    Notes
+    -----
+    With a rate limit the allocator remembers the previous thrusts (start:
+    zero); :meth:`reset` sets them. Without one every call is independent.
+    """
+
+    def __init__(
+        self,
+        vehicle: Vehicle,
+        *,
+        weights: ArrayLike | None = None,
+        priority: ArrayLike | None = None,
+        rate_limit: float | None = None,
+        failed: Iterable[str] = (),
+    ) -> None:
+        self.vehicle = vehicle
+        self.names = vehicle.thruster_names
+        self.matrix = configuration_matrix(vehicle)
+        self.lo, self.hi = thrust_bounds(vehicle)
+        n = len(self.names)
+        self.weights = (np.ones(n) if weights is None
+                        else _vector(weights, n, "weights", positive=True))
+        self.priority = _vector(DEFAULT_PRIORITY if priority is None else priority, 6,
+                                "priority", positive=False)
+        ranks = sorted(set(self.priority.tolist()))
+        self.levels = tuple(np.flatnonzero(self.priority == r) for r in ranks)
+        if rate_limit is not None and not (np.isfinite(rate_limit) and rate_limit > 0.0):
+            raise AllocationError(f"rate_limit must be positive (N/s) or None, got {rate_limit}")
+        self.rate_limit = None if rate_limit is None else float(rate_limit)
+        self._previous = np.zeros(n)
+        self._failed: tuple[int, ...] = ()
+        self.set_failed(failed)
+
+    @property
+    def failed(self) -> tuple[str, ...]:
+        """Names of the thrusters currently marked failed (file order)."""
+        return tuple(self.names[i] for i in self._failed)
+
+    def set_failed(self, names: Iterable[str]) -> None:
+        """Mark exactly these thrusters failed (empty: all working) and re-plan.
+
+        Raises
+        ------
+        UnknownThrusterError
+            If a name is not a thruster of the vehicle (nothing is changed then).
+        """
+        failed = thruster_indices(self.vehicle, list(names))
+        active = np.array([i not in failed for i in range(len(self.names))])
+        b = self.matrix[:, active]
+        w = self.weights[active]
+        inv_sqrt_w = 1.0 / np.sqrt(w)
+        pinv = inv_sqrt_w[:, None] * np.linalg.pinv(b * inv_sqrt_w[None, :])
+        stages = []
+        for k, rows in enumerate(self.levels):
+            b_r = b[rows]
+            hessian = b_r.T @ b_r
+            scale = float(np.max(np.diag(hessian))) if hessian.size else 0.0
+            hessian = hessian + _REGULARISATION * (scale if scale > 0.0 else 1.0) * np.diag(w)
+            kept = np.concatenate([np.asarray(r, dtype=np.intp) for r in self.levels[:k]]
+                                  or [np.zeros(0, dtype=np.intp)])
+            stages.append((rows, hessian, b_r.T.copy(), _row_basis(b[kept])))
+        self._failed = failed
+        self._active = active
+        self._b = b
+        self._pinv = pinv
+        self._stages = tuple(stages)
+        self._previous[~active] = 0.0
+
+    def reset(self, thrusts: ArrayLike | None = None) -> None:
+        """Set the rate limiter's previous thrusts (default zero, as at start)."""
+        n = len(self.names)
+        prev = np.zeros(n) if thrusts is None else _vector(thrusts, n, "reset thrusts",
+                                                           positive=False)
+        self._previous = np.clip(prev, self.lo, self.hi)
+        self._previous[~self._active] = 0.0
+
+    def allocate(self, tau: ArrayLike, *, dt: float | None = None
+                 ) -> tuple[FloatArray, FloatArray]:
+        """Thrusts (n,) N and the achieved wrench (6,) for a body FRD wrench request.
+
+        ``dt`` (s since the previous call) enables the rate limit, if one is set.
+        """
+        result = self.solve(tau, dt=dt)
+        return result.thrusts, result.tau_achieved
+
+    def solve(self, tau: ArrayLike, *, dt: float | None = None) -> Allocation:
+        """Full :class:`Allocation` (thrusts, achieved wrench, error, saturation flags).
+
+        Raises
+        ------
+        AllocationError
+            If ``tau`` is not 6 finite numbers or ``dt`` is not positive.
+        """
+        request = _vector(tau, 6, "wrench request", positive=False)
+        active = self._active
+        lo = self.lo[active]
+        hi = self.hi[active]
+        if self.rate_limit is not None and dt is not None:
+            if not (np.isfinite(dt) and dt > 0.0):
+                raise AllocationError(f"dt must be positive, got {dt}")
+            prev = self._previous[active]
+            lo = np.maximum(lo, prev - self.rate_limit * dt)
+            hi = np.minimum(hi, prev + self.rate_limit * dt)
+        tolerance = _EXACT_TOLERANCE * (1.0 + float(np.max(np.abs(request))))
+        u = self._pinv @ request
+        inside = bool(np.all(u >= lo) and np.all(u <= hi))
+        exact = float(np.max(np.abs(self._b @ u - request))) <= tolerance
+        iterations = 0
+        bounded = not (inside and exact)
+        if bounded:
+            u = np.clip(np.zeros_like(u), lo, hi)
+            status = None
+            for rows, hessian, b_r_t, kept in self._stages:
+                if float(np.max(np.abs(b_r_t.T @ u - request[rows]))) <= tolerance:
+                    continue  # this level is already met: nothing to improve
+                u, its, status = _box_qp(hessian, b_r_t @ request[rows], lo, hi, u, kept,
+                                         status, None)
+                iterations += its
+        thrusts = np.zeros(len(self.names))
+        thrusts[active] = u
+        achieved = self.matrix @ thrusts
+        error = achieved - request
+        if self.rate_limit is not None:
+            self._previous = thrusts.copy()
+        saturated = bounded and float(np.max(np.abs(error))) > tolerance
+        return Allocation(thrusts, achieved, error, bounded, saturated, iterations)
+
+    def clipped_pseudo_inverse(self, tau: ArrayLike) -> FloatArray:
+        """Baseline for comparisons: weighted pseudo-inverse thrusts clipped to the bounds.
+
+        Not used by :meth:`allocate`; clipping distorts the wrench direction.
+        """
+        thrusts = np.zeros(len(self.names))
+        thrusts[self._active] = self._pinv @ _vector(tau, 6, "wrench request", positive=False)
+        return np.clip(thrusts, self.lo, self.hi)
