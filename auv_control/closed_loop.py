@@ -39,6 +39,8 @@ FloatArray = NDArray[np.float64]
 
 TETHER_MODES = ("off", "surrogate", "bvp")
 NAV_MODES = ("ground_truth", "ekf")
+#: Default tether anchor height above the surface (a deck), m.
+DEFAULT_ANCHOR_HEIGHT = 1.0
 
 
 class SimConfigError(ValueError):
@@ -71,7 +73,7 @@ class SimConfig:
     gains : gain set name or overrides (see ``make_controller``).
     scenario_params : keyword arguments of the trajectory.
     initial_state : 13-vector ``x0``; default: the reference pose at ``t = 0``, at rest.
-    tether_anchor_ned : tether surface anchor, NED m; default above ``x0``, at depth 0.
+    tether_anchor_ned : tether anchor, NED m; default 1 m above the surface over ``x0``.
     """
 
     vehicle: Any
@@ -227,10 +229,12 @@ def run(config: SimConfig, *, progress: Callable[[float, float], None] | None = 
         dynamics = dynamics_cls(vehicle)
     tether = None
     if config.tether != "off":
-        tether_cls = _optional("auv_tether", "TetherModel", f"tether='{config.tether}'")
-        anchor = (np.array([x[0], x[1], 0.0]) if config.tether_anchor_ned is None
+        tether_cls = _optional("auv_tether.wrench", "TetherModel", f"tether='{config.tether}'")
+        anchor = (np.array([x[0], x[1], min(0.0, x[2]) - DEFAULT_ANCHOR_HEIGHT])
+                  if config.tether_anchor_ned is None
                   else np.asarray(config.tether_anchor_ned, dtype=float))
-        tether = tether_cls(anchor, model=config.tether)
+        tether = tether_cls.for_vehicle(vehicle, anchor, model=config.tether,
+                                        current_ned=current_arg)
     nav = None
     if config.nav == "ekf":
         nav_cls = _optional("auv_control.navigation", "NavigationPipeline", "nav='ekf'")
@@ -282,6 +286,8 @@ def run(config: SimConfig, *, progress: Callable[[float, float], None] | None = 
                               wall_time_s=wall)
     if nav is not None:
         nav_metrics = _optional("auv_control.navigation", "navigation_metrics", "nav='ekf'")
-        metrics.update(nav_metrics(t_arr, xs, x_est_arr, metrics_from=config.metrics_from))
+        nees = getattr(nav, "nees_history", None)
+        metrics.update(nav_metrics(t_arr, xs, x_est_arr, nees if nees else None,
+                                   metrics_from=config.metrics_from))
     return RunResult(config, t_arr, xs, refs, taus, achieved, thrusts, x_est_arr, sliding,
                      vehicle.thruster_names if n_thr else (), metrics)

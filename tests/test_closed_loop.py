@@ -1,0 +1,276 @@
+"""Offline closed loop: the papers' tasks reach the issue's thresholds, and runner options.
+
+The long runs (120 s at 100 Hz) are made once per module and shared.
+Thresholds (issue 4, offline runner, 100 Hz, ideal model, no current):
+
+* vectored8 + nftsmc + sphere, 120 s, from 10 s: position RMS < 2 cm, attitude
+  RMS < 0.5 deg, chattering index <= 0.5 x that of ftsmc on the same task;
+* auvdh + smc + step: settles (2 % band) in < 30 s, |roll|, |pitch| < 2 deg, no
+  chattering in the thrusts.
+"""
+
+from __future__ import annotations
+
+import importlib
+import json
+import math
+
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose
+
+from auv_control import sim_cli
+from auv_control.closed_loop import (
+    FeatureUnavailableError,
+    SimConfig,
+    SimConfigError,
+    run,
+)
+from auv_dynamics import load_vehicle, make_state
+from auv_dynamics import quaternion as quat
+
+
+def _has(module: str, attribute: str) -> bool:
+    try:
+        return hasattr(importlib.import_module(module), attribute)
+    except ImportError:
+        return False
+
+
+#: Thruster lag is simulated when its module is present in this checkout.
+HAS_THRUSTER_DYNAMICS = _has("auv_thrusters", "ThrusterDynamics")
+
+
+def _sphere(controller: str, gains=None, duration: float = 120.0) -> SimConfig:
+    return SimConfig("vectored8", controller, "sphere", duration, metrics_from=10.0,
+                     gains=gains, thruster_dynamics=HAS_THRUSTER_DYNAMICS)
+
+
+@pytest.fixture(scope="module")
+def sphere_nftsmc():
+    return run(_sphere("nftsmc"))
+
+
+@pytest.fixture(scope="module")
+def sphere_ftsmc():
+    return run(_sphere("ftsmc"))
+
+
+@pytest.fixture(scope="module")
+def step_smc():
+    return run(SimConfig("auvdh", "smc", "step", 60.0, thruster_dynamics=HAS_THRUSTER_DYNAMICS))
+
+
+# ----------------------------------------------------------- paper tasks
+def test_nftsmc_tracks_the_sphere(sphere_nftsmc):
+    m = sphere_nftsmc.metrics
+    print("vectored8 nftsmc sphere:", json.dumps(m))
+    assert m["position_rms_m"] < 0.02
+    assert m["attitude_rms_deg"] < 0.5
+    assert m["samples"] == 11000
+
+
+def test_nftsmc_chatters_at_most_half_as_much_as_ftsmc(sphere_nftsmc, sphere_ftsmc):
+    print("vectored8 ftsmc sphere:", json.dumps(sphere_ftsmc.metrics))
+    assert sphere_ftsmc.metrics["position_rms_m"] < 0.02  # both track; they differ in effort
+    assert (sphere_nftsmc.metrics["chattering_index"]
+            <= 0.5 * sphere_ftsmc.metrics["chattering_index"])
+
+
+def test_literal_nftsmc_law_limit_cycles_at_100_hz(sphere_nftsmc):
+    """Table II as read, no rate band: the sig(e_dot)^(2-gamma2) term chatters when sampled."""
+    literal = run(_sphere("nftsmc", gains="paper", duration=30.0)).metrics
+    print("vectored8 nftsmc(paper) sphere 30 s:", json.dumps(literal))
+    assert literal["position_rms_m"] < 0.02  # it still tracks...
+    assert literal["chattering_index"] > 100.0 * sphere_nftsmc.metrics["chattering_index"]
+
+
+def test_smc_step_settles_level_and_smooth(step_smc):
+    m = step_smc.metrics
+    print("auvdh smc step:", json.dumps(m))
+    assert m["settling_time_s"] is not None and m["settling_time_s"] < 30.0
+    assert m["max_abs_roll_deg"] < 2.0 and m["max_abs_pitch_deg"] < 2.0
+    # no chattering: thrust increments never flip sign at the sample rate
+    assert m["thrust_reversals_per_s"] < 1.0
+    # the reference does reach 5 m and 45 deg
+    assert_allclose(step_smc.x_ref[-1, 2], 5.0)
+    assert_allclose(math.degrees(quat.to_euler(step_smc.x_ref[-1, 3:7])[2]), 45.0)
+    assert abs(step_smc.x[-1, 2] - 5.0) < 0.1
+
+
+def test_sliding_surface_reaches_zero_in_finite_time():
+    """NFTSMC from an offset: ||s|| never increases and is < 0.02 after a finite time."""
+    x0 = make_state([0.3, 0.0, 2.2], quat.from_euler(0.0, 0.0, math.radians(20.0)))
+    result = run(SimConfig("vectored8", "nftsmc", "hold", 20.0, initial_state=x0,
+                           scenario_params={"initial_position_ned": [0.0, 0.0, 2.0]},
+                           thruster_dynamics=HAS_THRUSTER_DYNAMICS))
+    norm = np.linalg.norm(result.sliding, axis=1)
+    assert norm[0] > 0.5
+    assert np.max(np.diff(norm)) < 1e-6  # V = s^T s / 2 is non-increasing (eq. 15)
+    outside = np.nonzero(norm >= 0.02)[0]
+    reach_time = result.t[outside[-1] + 1]
+    assert reach_time < 15.0
+    assert result.metrics["position_max_m"] == pytest.approx(math.hypot(0.3, 0.2), rel=1e-6)
+
+
+def test_smc_enters_its_boundary_layer_and_stays():
+    x0 = make_state([0.0, 0.0, 1.0], quat.from_euler(0.0, 0.0, math.radians(20.0)))
+    result = run(SimConfig("auvdh", "smc", "hold", 40.0, initial_state=x0,
+                           scenario_params={"initial_position_ned": [0.0, 0.0, 2.0]},
+                           thruster_dynamics=HAS_THRUSTER_DYNAMICS))
+    ratio = np.max(np.abs(result.sliding) / 4.0, axis=1)  # Phi = 4
+    assert ratio[0] > 5.0
+    outside = np.nonzero(ratio >= 1.0)[0]
+    assert result.t[outside[-1] + 1] < 35.0  # inside from then on, to the end
+
+
+@pytest.fixture(scope="module")
+def yaw_wrap_runs():
+    """The heading starts at -175 deg, the sweep at 150 deg: 35 deg apart across +-180."""
+    x0 = make_state([0.0, 0.0, 0.0], quat.from_euler(0.0, 0.0, math.radians(-175.0)))
+    runs = {}
+    for label, controller, gains in (("ftsmc", "ftsmc", None),
+                                     ("ftsmc_wrapped", "ftsmc", {"wrap_angles": True}),
+                                     ("nftsmc", "nftsmc", None)):
+        runs[label] = run(SimConfig("vectored8", controller, "yaw_wrap", 40.0, initial_state=x0,
+                                    gains=gains, thruster_dynamics=HAS_THRUSTER_DYNAMICS))
+    return runs
+
+
+def _heading_travel_deg(result) -> float:
+    yaw = np.unwrap([quat.to_euler(q)[2] for q in result.x[:, 3:7]])
+    return float(np.degrees(yaw.max() - yaw.min()))
+
+
+def test_ftsmc_swings_through_180_deg_and_nftsmc_does_not(yaw_wrap_runs):
+    travel = {k: _heading_travel_deg(r) for k, r in yaw_wrap_runs.items()}
+    print("heading travel (deg):", travel)
+    # raw Euler error -325 deg: FTSMC turns the long way round
+    assert travel["ftsmc"] > 300.0
+    assert yaw_wrap_runs["ftsmc"].metrics["max_abs_yaw_error_deg"] > 170.0
+    # the quaternion error takes the 35 deg short way, then follows the +-30 deg sweep
+    assert travel["nftsmc"] < 70.0
+    assert yaw_wrap_runs["nftsmc"].metrics["max_abs_yaw_error_deg"] <= 35.0 + 1e-6
+    # wrapping the Euler error removes the swing
+    assert travel["ftsmc_wrapped"] < 70.0
+
+
+# ------------------------------------------------------------ the runner
+def test_same_config_same_result_and_save(tmp_path):
+    config = SimConfig("vectored8", "pid", "helix", 2.0, thruster_dynamics=HAS_THRUSTER_DYNAMICS)
+    a, b = run(config), run(config)
+    for name in ("x", "tau", "thrusts", "x_ref"):
+        assert np.array_equal(getattr(a, name), getattr(b, name))
+    path = a.save(tmp_path / "run.npz")
+    data = np.load(path)
+    assert data["x"].shape == (200, 13) and data["thrusts"].shape == (200, 8)
+    assert_allclose(data["tau"], a.tau)
+    assert json.loads(str(data["metrics"]))["position_rms_m"] == a.metrics["position_rms_m"]
+    assert list(data["thruster_names"]) == [f"t{i}" for i in range(1, 9)]
+
+
+def test_ideal_actuation_and_allocation_limits():
+    ideal = run(SimConfig("vectored8", "nftsmc", "step", 3.0, allocator=False))
+    assert ideal.thrusts.shape == (300, 0)
+    assert np.array_equal(ideal.tau, ideal.tau_achieved)
+    allocated = run(SimConfig("vectored8", "pid", "hold", 1.0, thruster_dynamics=False,
+                              initial_state=make_state([5.0, 0.0, 0.0])))
+    thrusters = load_vehicle("vectored8").thrusters
+    lo = np.array([t.min_thrust for t in thrusters])
+    hi = np.array([t.max_thrust for t in thrusters])
+    assert np.all(allocated.thrusts >= lo - 1e-9) and np.all(allocated.thrusts <= hi + 1e-9)
+    # the pid asks for 100 N of surge; the thrusters give less
+    assert allocated.tau[0, 0] == pytest.approx(-100.0)
+    assert abs(allocated.tau_achieved[0, 0]) < 100.0
+
+
+def test_current_and_model_mismatch_change_the_run():
+    def sphere(**kwargs):
+        return run(SimConfig("vectored8", "nftsmc", "sphere", 15.0, metrics_from=5.0,
+                             thruster_dynamics=False, **kwargs)).metrics
+
+    exact = sphere()
+    drift = sphere(current_ned=(0.3, 0.0, 0.0))
+    wrong = sphere(model_mismatch={"M": 1.2, "D": 0.8})
+    assert drift["position_rms_m"] > 10.0 * exact["position_rms_m"]
+    assert wrong["position_rms_m"] > 3.0 * exact["position_rms_m"]
+    assert wrong["position_max_m"] < 0.05  # robust to 20 % errors on M and D
+
+
+def test_ekf_navigation_feeds_the_controller():
+    if not _has("auv_control.navigation", "NavigationPipeline"):
+        with pytest.raises(FeatureUnavailableError, match="navigation"):
+            run(SimConfig("auvdh", "smc", "hold", 1.0, nav="ekf"))
+        return
+    result = run(SimConfig("auvdh", "smc", "hold", 3.0, nav="ekf", thruster_dynamics=False))
+    assert not np.array_equal(result.x_est, result.x)
+    assert any(key.startswith("nav_") for key in result.metrics)
+
+
+def test_tether_adds_a_load():
+    if not _has("auv_tether.wrench", "TetherModel"):
+        with pytest.raises(FeatureUnavailableError, match="tether"):
+            run(SimConfig("auvdh", "smc", "hold", 1.0, tether="bvp"))
+        return
+    common = dict(thruster_dynamics=False, scenario_params={"initial_position_ned": [3, 0, 4]})
+    free = run(SimConfig("auvdh", "smc", "hold", 1.0, **common))
+    tethered = run(SimConfig("auvdh", "smc", "hold", 1.0, tether="bvp", **common))
+    assert not np.allclose(free.tau, tethered.tau)
+
+
+@pytest.mark.parametrize("field, kwargs", [
+    ("duration", {"duration": 0.0}),
+    ("rate", {"rate": -5.0}),
+    ("metrics_from", {"metrics_from": 20.0}),
+    ("tether", {"tether": "rope"}),
+    ("nav", {"nav": "gps"}),
+    ("current_ned", {"current_ned": (1.0, 2.0)}),
+])
+def test_bad_config_names_the_field(field, kwargs):
+    settings = dict(vehicle="vectored8", controller="pid", scenario="hold", duration=10.0)
+    settings.update(kwargs)
+    with pytest.raises(SimConfigError, match=field):
+        SimConfig(**settings)
+
+
+# -------------------------------------------------------------------- auv-sim
+def test_cli_writes_metrics_and_run(tmp_path, capsys):
+    metrics_path = tmp_path / "m.json"
+    code = sim_cli.main(["--vehicle", "auvdh", "--controller", "smc", "--scenario", "step",
+                         "--duration", "2", "--metrics", str(metrics_path), "--output",
+                         str(tmp_path / "run.npz"), "--mismatch", "M=1.1", "--current",
+                         "0.1,0,0", "--no-thruster-dynamics"])
+    assert code == 0
+    printed = json.loads(capsys.readouterr().out)
+    assert json.loads(metrics_path.read_text()) == printed
+    for key in ("position_rms_m", "position_max_m", "attitude_rms_deg", "max_abs_roll_deg",
+                "max_abs_pitch_deg", "settling_time_s", "chattering_index",
+                "mean_abs_thrust_n", "wall_time_s", "real_time_factor"):
+        assert key in printed
+    assert (tmp_path / "run.npz").exists()
+
+
+def test_cli_progress_on_long_runs(capsys):
+    assert sim_cli.main(["--scenario", "hold", "--duration", "25", "--no-allocator"]) == 0
+    lines = [ln for ln in capsys.readouterr().err.splitlines() if "%" in ln]
+    assert 9 <= len(lines) <= 11
+
+
+@pytest.mark.parametrize("argv", [
+    ["--duration", "-1"],
+    ["--controller", "lqr"],
+    ["--tether", "rope"],
+    ["--current", "1,2"],
+    ["--mismatch", "M"],
+    ["--duration", "5", "--metrics-from", "5"],
+])
+def test_cli_rejects_bad_arguments(argv):
+    with pytest.raises(SystemExit) as exc:
+        sim_cli.main(argv)
+    assert exc.value.code == 2
+
+
+def test_cli_reports_unknown_gain_as_error(capsys):
+    code = sim_cli.main(["--scenario", "hold", "--duration", "1", "--gains", '{"bogus": 1}'])
+    assert code == 2
+    assert "bogus" in capsys.readouterr().err
