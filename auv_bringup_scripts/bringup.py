@@ -168,6 +168,8 @@ def _ros_value(value: Any) -> str:
         return repr(value)
     if isinstance(value, int):
         return str(value)
+    if isinstance(value, (list, tuple)) and value and all(isinstance(v, str) for v in value):
+        return "[" + ",".join(_ros_value(v) for v in value) + "]"
     if isinstance(value, (list, tuple)):
         return "[" + ",".join(_ros_value(float(v) if isinstance(v, int)
                                          and not isinstance(v, bool) else v)
@@ -230,7 +232,9 @@ def node_parameters(scenario: Scenario, node: str) -> dict[str, Any]:
             current_time_constant=float(scenario.current_time_constant),
             tether_model=scenario.tether,
             tether_anchor_ned=list(scenario.tether_anchor_ned),
-            position_fix=bool(scenario.position_fix), duration=float(scenario.duration))
+            position_fix=bool(scenario.position_fix), duration=float(scenario.duration),
+            wait_for_subscribers=["imu/data", "ground_truth/odometry"] if scenario.nav == "ekf"
+            else ["ground_truth/odometry"])
     params.update(scenario.node_parameters.get(node, {}))
     return params
 

@@ -187,6 +187,15 @@ class PlantNode(Node):
         self.pub_tether = (self.create_publisher(WrenchStamped, "tether/wrench", COMMAND_QOS)
                            if self.plant.tether is not None else None)
         self.create_subscription(JointState, "thrusters/command", self._on_command, COMMAND_QOS)
+        self._publishers_by_topic = {
+            "imu/data": self.pub_imu, "dvl/twist": self.pub_dvl, "pressure": self.pub_pressure,
+            "position_fix": self.pub_fix, "ground_truth/odometry": self.pub_truth,
+            "thrusters/state": self.pub_thrust}
+        self.wait_for_subscribers = list(p["wait_for_subscribers"])
+        unknown = [t for t in self.wait_for_subscribers if t not in self._publishers_by_topic]
+        if unknown:
+            raise PlantConfigError(f"parameter wait_for_subscribers: {unknown} are not topics "
+                                   f"of the plant ({sorted(self._publishers_by_topic)})")
         self.create_subscription(Vector3Stamped, "current", self._on_current, COMMAND_QOS)
 
         self._cond = threading.Condition()
@@ -217,8 +226,11 @@ class PlantNode(Node):
                 "wall-clock wait for a thrusters/command publisher before step 0, s (0: none)",
                 low=0.0, high=3600.0)),
             ("startup_settle", 0.5, _descriptor(
-                "wall-clock pause after that publisher appears, for discovery to settle, s",
-                low=0.0, high=60.0)),
+                "wall-clock time the graph must look ready before step 0, s", low=0.0,
+                high=60.0)),
+            ("wait_for_subscribers", ["ground_truth/odometry"], _descriptor(
+                "topics whose readers must be matched before step 0 (e.g. imu/data with the "
+                "EKF)")),
             ("seed", 0, _descriptor("seed of the sensor noise and current", low=0,
                                     high=2**31 - 1, integer=True)),
             ("initial_position_ned", [0.0, 0.0, 0.0], _descriptor(
@@ -308,18 +320,41 @@ class PlantNode(Node):
             self._report(ERROR, f"plant stopped: {exc}")
             self.context.try_shutdown()
 
+    def _graph_ready(self) -> bool:
+        if self.count_publishers("thrusters/command") == 0:
+            return False
+        for topic in self.wait_for_subscribers:
+            in_graph = self.count_subscribers(topic)
+            matched = self._publishers_by_topic[topic].get_subscription_count()
+            if in_graph == 0 or matched < in_graph:
+                return False
+        return True
+
     def _wait_for_graph(self) -> None:
+        """Before step 0: a command publisher, and every listed topic's readers matched.
+
+        Lockstep only works if the first sensor messages reach their readers, so
+        the plant waits until the readers it sees in the graph are matched by its
+        publishers and the picture has been stable for ``startup_settle`` s.
+        """
+        if self.startup_timeout <= 0.0:
+            return
         deadline = time.monotonic() + self.startup_timeout
-        while (self.startup_timeout > 0.0 and not self._stop.is_set()
-               and self.count_publishers("thrusters/command") == 0):
-            if time.monotonic() > deadline:
+        stable_since = None
+        while not self._stop.is_set():
+            now = time.monotonic()
+            if self._graph_ready():
+                stable_since = stable_since or now
+                if now - stable_since >= self.startup_settle:
+                    return
+            else:
+                stable_since = None
+            if now > deadline:
                 self.get_logger().warning(
-                    f"no publisher on thrusters/command after {self.startup_timeout} s; "
-                    "stepping anyway")
+                    f"graph not ready after {self.startup_timeout} s (a thrusters/command "
+                    f"publisher and readers of {self.wait_for_subscribers}); stepping anyway")
                 return
             time.sleep(0.05)
-        if self.startup_timeout > 0.0:
-            self._stop.wait(self.startup_settle)
 
     def _apply_pending(self) -> None:
         with self._cond:

@@ -1,0 +1,223 @@
+"""End-to-end tests: the whole graph started by ``auv-bringup`` as real processes.
+
+Each test runs on its own ROS domain (the ``ros_domain`` fixture, passed to
+bringup with ``--domain-id``), bounds every wait and always stops bringup,
+which stops its nodes. Tracking is scored with ``auv_control.metrics`` on the
+ground truth recorded by a probe node, against the latched ``reference``.
+Thresholds are those of the guidance-and-control issue (offline runner),
+looser with the EKF in the loop.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+from geometry_msgs.msg import PoseStamped
+from nav_msgs.msg import Odometry
+from rclpy.serialization import deserialize_message
+from rosgraph import executable, wait_until
+from sensor_msgs.msg import Imu, JointState
+from trajectory_msgs.msg import MultiDOFJointTrajectory
+
+from auv_control.metrics import compute_metrics
+from auv_dynamics.ros import convert
+from auv_dynamics.ros.qos import COMMAND_QOS, LATCHED_QOS, SENSOR_QOS
+
+pytestmark = pytest.mark.graph
+
+HERE = Path(__file__).resolve().parent
+
+
+class Recorder:
+    """Ground truth (raw CDR, cheap to receive), reference and other topics of /auv."""
+
+    def __init__(self, node, truth_topic: str = "/auv/ground_truth/odometry") -> None:
+        self.node = node
+        self.truth: list[bytes] = []
+        self.reference: MultiDOFJointTrajectory | None = None
+        node.create_subscription(Odometry, truth_topic, self.truth.append, SENSOR_QOS, raw=True)
+        node.create_subscription(MultiDOFJointTrajectory, "/auv/reference", self._on_ref,
+                                 LATCHED_QOS)
+
+    def _on_ref(self, msg: MultiDOFJointTrajectory) -> None:
+        self.reference = msg
+
+    def states(self) -> tuple[np.ndarray, np.ndarray]:
+        """(stamps_ns, states) of the recorded ground truth."""
+        rows = [convert.odometry_from_msg(deserialize_message(b, Odometry)) for b in self.truth]
+        return np.array([r[0] for r in rows]), np.array([r[1] for r in rows])
+
+    def metrics(self, metrics_from: float) -> dict:
+        """Tracking metrics of the recorded run against the latest plan."""
+        assert self.reference is not None, "no reference received"
+        start_ns, plan = convert.trajectory_from_msg(self.reference)
+        stamps, x = self.states()
+        t = (stamps - start_ns) * 1e-9
+        keep = t >= 0.0
+        t, x = t[keep], x[keep]
+        x_ref = np.array([plan.sample(ti).state() for ti in t])
+        return compute_metrics(t, x, x_ref, np.zeros((len(t), 6)), np.zeros((len(t), 0)),
+                               metrics_from=metrics_from)
+
+
+def _bringup(processes, ros_domain: int, tmp_path: Path, scenario: str, *args: str,
+             name: str = "bringup") -> subprocess.Popen:
+    argv = [executable("auv-bringup"), scenario, "--domain-id", str(ros_domain),
+            "--log-dir", str(tmp_path / name), *args]
+    return processes.start(name, argv)
+
+
+def _pids(tmp_path: Path, name: str = "bringup") -> dict[str, int]:
+    path = tmp_path / name / "pids.json"
+    return json.loads(path.read_text()) if path.exists() else {}
+
+
+def _run_to_end(processes, proc: subprocess.Popen, ros_node, timeout: float,
+                name: str = "bringup") -> None:
+    """Spin the probe until bringup exits by itself (duration reached); it must exit 0."""
+    wait_until(lambda: proc.poll() is not None, timeout, ros_node.spin, "bringup to finish")
+    assert proc.returncode == 0, processes.log(name)
+
+
+def _plant_log(tmp_path: Path, name: str = "bringup") -> str:
+    return (tmp_path / name / "plant.log").read_text()
+
+
+def test_step_lockstep_ground_truth_tracks_within_the_thresholds(processes, ros_domain,
+                                                                 ros_node, tmp_path) -> None:
+    rec = Recorder(ros_node)
+    proc = _bringup(processes, ros_domain, tmp_path, "step", "--duration", "40")
+    _run_to_end(processes, proc, ros_node, 240.0)
+    m = rec.metrics(metrics_from=0.0)
+    print("step metrics:", json.dumps(m))
+    assert m["settling_time_s"] is not None and m["settling_time_s"] < 30.0
+    assert m["max_abs_roll_deg"] < 2.0 and m["max_abs_pitch_deg"] < 2.0
+    _, x = rec.states()
+    assert x[-1][2] == pytest.approx(5.0, abs=0.1)  # 5 m deep
+    assert "done: 40.000 s simulated in 4000 steps, 0 timeouts" in _plant_log(tmp_path)
+
+
+def test_sphere_lockstep_ground_truth_tracks_within_the_thresholds(processes, ros_domain,
+                                                                   ros_node, tmp_path) -> None:
+    rec = Recorder(ros_node)
+    proc = _bringup(processes, ros_domain, tmp_path, "sphere", "--duration", "40")
+    _run_to_end(processes, proc, ros_node, 240.0)
+    m = rec.metrics(metrics_from=10.0)
+    print("sphere metrics:", json.dumps(m))
+    assert m["position_rms_m"] < 0.02
+    assert m["attitude_rms_deg"] < 0.5
+    assert ", 0 timeouts" in _plant_log(tmp_path)
+
+
+def test_step_lockstep_with_the_ekf_tracks_within_looser_thresholds(processes, ros_domain,
+                                                                    ros_node, tmp_path) -> None:
+    rec = Recorder(ros_node)
+    proc = _bringup(processes, ros_domain, tmp_path, "step", "--duration", "40", "--nav", "ekf")
+    _run_to_end(processes, proc, ros_node, 300.0)
+    m = rec.metrics(metrics_from=30.0)
+    print("step + ekf metrics:", json.dumps(m))
+    assert m["position_rms_m"] < 0.25  # navigation error included
+    assert m["max_abs_roll_deg"] < 5.0 and m["max_abs_pitch_deg"] < 5.0
+    assert ", 0 timeouts" in _plant_log(tmp_path)
+
+
+@pytest.mark.parametrize("nav", ["ground_truth", "ekf"])
+def test_two_lockstep_runs_with_the_same_seed_are_identical(processes, ros_domain, ros_node,
+                                                            tmp_path, nav: str) -> None:
+    runs = []
+    for i in range(2):
+        rec = Recorder(ros_node)
+        proc = _bringup(processes, ros_domain, tmp_path, "step", "--duration", "5", "--nav", nav,
+                        "--seed", "3", name=f"run{i}")
+        _run_to_end(processes, proc, ros_node, 120.0, name=f"run{i}")
+        ros_node.spin()
+        runs.append(list(rec.truth))
+        assert ", 0 timeouts" in _plant_log(tmp_path, f"run{i}")
+        for sub in list(ros_node.subscriptions):
+            ros_node.destroy_subscription(sub)
+    assert len(runs[0]) == 500
+    assert runs[0] == runs[1]  # bit for bit, serialized bytes included
+
+
+def test_a_setpoint_sent_like_ros2_topic_pub_moves_the_vehicle(processes, ros_domain,
+                                                               ros_node, tmp_path) -> None:
+    rec = Recorder(ros_node)
+    proc = _bringup(processes, ros_domain, tmp_path, "hold", "--clock", "lockstep")
+    wait_until(lambda: len(rec.truth) > 50, 60.0, ros_node.spin, "the graph to run")
+    pub = ros_node.create_publisher(PoseStamped, "/auv/setpoint", COMMAND_QOS)
+    wait_until(lambda: pub.get_subscription_count() > 0, 10.0, ros_node.spin, "setpoint sub")
+    msg = PoseStamped()
+    msg.header.frame_id = "map"
+    msg.pose.position.x, msg.pose.position.y, msg.pose.position.z = 2.0, 1.0, -3.0  # ENU
+    msg.pose.orientation.w = 1.0
+    pub.publish(msg)
+    target = np.array([1.0, 2.0, 3.0])  # the same point in NED
+
+    def arrived() -> bool:
+        if not rec.truth:
+            return False
+        _, x = convert.odometry_from_msg(deserialize_message(rec.truth[-1], Odometry))
+        return float(np.linalg.norm(x[:3] - target)) < 0.1
+
+    wait_until(arrived, 120.0, ros_node.spin, "the vehicle at the setpoint")
+    processes.stop(proc)
+    assert proc.returncode == 0, processes.log("bringup")
+
+
+def test_killing_the_controller_zeroes_thrust_and_bringup_names_it(processes, ros_domain,
+                                                                   ros_node, tmp_path) -> None:
+    commands: list[tuple[float, np.ndarray]] = []
+    ros_node.create_subscription(
+        JointState, "/auv/thrusters/command",
+        lambda m: commands.append((time.monotonic(), np.array(m.effort))), COMMAND_QOS)
+    proc = _bringup(processes, ros_domain, tmp_path, "step", "--clock", "real", "--duration", "0",
+                    "--keep-going")
+    wait_until(lambda: any(np.any(c != 0.0) for _, c in commands[-5:]), 60.0, ros_node.spin,
+               "non-zero thrust commands")
+    killed_at = time.monotonic()
+    import os
+    os.kill(_pids(tmp_path)["controller"], signal.SIGKILL)
+    wait_until(lambda: any(t > killed_at and np.all(c == 0.0) for t, c in commands), 10.0,
+               ros_node.spin, "zero thrust after the controller died")
+    first_zero = min(t for t, c in commands if t > killed_at and np.all(c == 0.0))
+    print(f"zero thrust {first_zero - killed_at:.3f} s after the controller was killed")
+    assert first_zero - killed_at < 2.0  # watchdog 0.5 s; the margin is for a loaded machine
+    wait_until(lambda: "node 'controller' died" in processes.log("bringup"), 10.0,
+               ros_node.spin, "bringup to report the dead node")
+    processes.stop(proc)
+    assert proc.returncode == 1
+    assert "node(s) died: controller" in processes.log("bringup")
+
+
+def test_real_driver_swap_with_no_plant(processes, ros_domain, ros_node, tmp_path) -> None:
+    imu_stamps: set[int] = set()
+    odom_stamps: list[int] = []
+    echoed: list[JointState] = []
+    ros_node.create_subscription(
+        Imu, "/auv/imu/data",
+        lambda m: imu_stamps.add(convert.stamp_to_nanoseconds(m.header.stamp)), SENSOR_QOS)
+    ros_node.create_subscription(
+        Odometry, "/auv/odometry",
+        lambda m: odom_stamps.append(convert.stamp_to_nanoseconds(m.header.stamp)), COMMAND_QOS)
+    ros_node.create_subscription(JointState, "/auv/thrusters/state", echoed.append, COMMAND_QOS)
+    processes.start("driver", [sys.executable, str(HERE / "standin_driver.py"), "--ros-args",
+                               "-r", "__ns:=/auv", "-p", "depth:=2.0"])
+    proc = _bringup(processes, ros_domain, tmp_path, "hold", "--no-plant", "--nav", "ekf")
+    wait_until(lambda: len(echoed) >= 20 and len(odom_stamps) >= 50, 60.0, ros_node.spin,
+               "commands at the driver and odometry from its sensors")
+    # the EKF's odometry carries the driver's IMU stamps: its sensor messages reached the EKF
+    assert set(odom_stamps[-20:]) <= imu_stamps
+    assert echoed[-1].name == ["t1", "t2", "t3", "t4", "t5", "t6"]
+    assert "thrusters/command received" in processes.log("driver")
+    assert "plant" not in _pids(tmp_path)
+    processes.stop(proc)
+    assert proc.returncode == 0, processes.log("bringup")
+    assert math.isfinite(float(echoed[-1].effort[0]))
