@@ -1,0 +1,186 @@
+"""EKF node on a private ROS graph: real Imu / DVL / pressure messages in, odometry out."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from auv_dynamics import quaternion as quat
+from auv_dynamics.model import make_state
+from auv_dynamics.ros import convert
+from auv_dynamics.sensors import (
+    DvlMeasurement,
+    ImuMeasurement,
+    PressureMeasurement,
+    SensorSuite,
+)
+from auv_dynamics.vehicle import load_vehicle
+
+PARAMS_FILE = Path(__file__).resolve().parents[1] / "auv_control" / "params" / "ekf.yaml"
+DT = 0.02
+
+
+class Probe:
+    """Publishes the sensor topics like a driver; records odometry and diagnostics."""
+
+    def __init__(self, node) -> None:
+        from diagnostic_msgs.msg import DiagnosticArray
+        from geometry_msgs.msg import TwistWithCovarianceStamped
+        from nav_msgs.msg import Odometry
+        from sensor_msgs.msg import FluidPressure, Imu
+
+        from auv_dynamics.ros.qos import COMMAND_QOS
+
+        self.node = node
+        self.odometry: list = []
+        self.statuses: list = []
+        self.odometry_sub = node.create_subscription(Odometry, "/auv/odometry",
+                                                     self.odometry.append, COMMAND_QOS)
+        node.create_subscription(DiagnosticArray, "/diagnostics",
+                                 lambda m: self.statuses.extend(m.status), 10)
+        # a driver's default QoS: reliable, which the node's best-effort readers match
+        self.imu = node.create_publisher(Imu, "/auv/imu/data", 10)
+        self.dvl = node.create_publisher(TwistWithCovarianceStamped, "/auv/dvl/twist", 10)
+        self.pressure = node.create_publisher(FluidPressure, "/auv/pressure", 10)
+
+    def wait(self, predicate, timeout: float, what: str) -> None:
+        from rosgraph import wait_until
+
+        wait_until(predicate, timeout, self.node.spin, what)
+
+    def wait_matched(self) -> None:
+        self.wait(lambda: all(p.get_subscription_count() > 0
+                              for p in (self.imu, self.dvl, self.pressure)), 30.0,
+                  "the EKF's sensor subscriptions")
+
+    def send_imu(self, msg, what: str, tries: int = 3) -> None:
+        """Publish an Imu until its odometry arrives (best effort may lose one)."""
+        count = len(self.odometry)
+        for attempt in range(tries):
+            self.imu.publish(msg)
+            try:
+                self.wait(lambda: len(self.odometry) > count, 3.0, what)
+                return
+            except AssertionError:
+                if attempt == tries - 1:
+                    raise
+
+    def ekf_statuses(self) -> list:
+        return [s for s in self.statuses if s.name.endswith("/ekf")]
+
+
+def _start(processes, *extra: str) -> None:
+    from rosgraph import executable
+
+    processes.start("ekf", [executable("auv-ekf"), "--ros-args", "-p", "vehicle:=auvdh",
+                            "-p", "diagnostics_period:=0.2", *extra])
+
+
+def _lockstep(probe: Probe, suite: SensorSuite, truth, steps: int) -> list[int]:
+    """Publish each step's sensors (IMU last, as the plant does) and wait for its odometry."""
+    frame = suite.dvl_frame_id
+    stamps = []
+    for k in range(steps):
+        t = k * DT
+        x = truth(t)
+        stamp = convert.stamp_from_nanoseconds(round(t * 1e9))
+        imu = None
+        for m in suite.measure(t, x, np.zeros(6)):
+            if isinstance(m, ImuMeasurement):
+                imu = m
+            elif isinstance(m, DvlMeasurement) and m.valid:
+                probe.dvl.publish(convert.dvl_to_msg(stamp, m.velocity_frd, m.variance, frame))
+            elif isinstance(m, PressureMeasurement):
+                probe.pressure.publish(convert.pressure_to_msg(stamp, m.pressure_pa, m.variance))
+        msg = convert.imu_to_msg(
+            stamp, imu.q_ned_frd, imu.gyro_frd, imu.specific_force_frd,
+            orientation_variance=imu.orientation_variance, gyro_variance=imu.gyro_variance,
+            accel_variance=imu.accel_variance)
+        probe.send_imu(msg, f"odometry of step {k}")
+        stamps.append(convert.stamp_to_nanoseconds(stamp))
+    return stamps
+
+
+@pytest.mark.graph
+def test_node_tracks_a_moving_vehicle_one_odometry_per_imu(processes, ros_node) -> None:
+    vehicle = load_vehicle("auvdh")
+    suite = SensorSuite(vehicle, seed=1, rates={"imu": 1.0 / DT})
+    yaw = math.radians(30.0)
+    q = quat.from_euler(0.0, 0.0, yaw)
+    speed = 0.5
+
+    def truth(t):  # straight line at 0.5 m/s, 5 m deep, heading 30 deg
+        return make_state(position=(speed * t * math.cos(yaw), speed * t * math.sin(yaw), 5.0),
+                          quaternion=q, velocity=(speed, 0, 0, 0, 0, 0))
+
+    _start(processes)
+    probe = Probe(ros_node)
+    probe.wait_matched()
+    probe.wait(lambda: probe.odometry_sub.get_publisher_count() > 0, 30.0, "odometry publisher")
+    stamps = _lockstep(probe, suite, truth, 200)
+    got = [convert.stamp_to_nanoseconds(m.header.stamp) for m in probe.odometry]
+    assert got == stamps  # exactly one odometry per IMU message, with its stamp
+    last = probe.odometry[-1]
+    assert last.header.frame_id == "map" and last.child_frame_id == "base_link"
+    stamp_ns, x_est = convert.odometry_from_msg(last)
+    x_true = truth(stamp_ns * 1e-9)
+    assert np.linalg.norm(x_est[0:3] - x_true[0:3]) < 0.1
+    assert x_est[7] == pytest.approx(speed, abs=0.03)
+    assert math.degrees(np.linalg.norm(quat.attitude_error(x_true[3:7], x_est[3:7]))) < 1.0
+    pose_cov, twist_cov = convert.odometry_covariances_from_msg(last)
+    assert 0.0 < pose_cov[2, 2] < 0.01 and 0.0 < twist_cov[0, 0] < 0.01
+    # ENU on the wire: 5 m deep is z = -5
+    assert last.pose.pose.position.z == pytest.approx(-5.0, abs=0.1)
+    probe.wait(lambda: any(s.message == "navigating" for s in probe.ekf_statuses()), 10.0,
+               "an OK diagnostic")
+    assert processes.procs[0][1].poll() is None
+
+
+@pytest.mark.graph
+def test_node_refuses_bad_messages_and_reports_stale_sensors(processes, ros_node) -> None:
+    _start(processes, "-p", "stale_timeout:=0.5")
+    probe = Probe(ros_node)
+    probe.wait_matched()
+    probe.wait(lambda: probe.odometry_sub.get_publisher_count() > 0, 30.0, "odometry publisher")
+    level = quat.IDENTITY
+    at_rest = np.array([0.0, 0.0, -9.81])
+
+    def imu_msg(k, gyro=(0.0, 0.0, 0.0), frame="base_link"):
+        return convert.imu_to_msg(convert.stamp_from_nanoseconds(round(k * DT * 1e9)), level,
+                                  np.array(gyro), at_rest, orientation_variance=1e-4,
+                                  frame_id=frame)
+
+    probe.send_imu(imu_msg(0), "the first odometry")
+    bad = [imu_msg(1, gyro=(math.nan, 0.0, 0.0)), imu_msg(2, frame="imu_link")]
+    zero_q = imu_msg(3)
+    zero_q.orientation.w = 0.0
+    bad.append(zero_q)
+    for msg in bad:
+        probe.imu.publish(msg)
+    probe.send_imu(imu_msg(4), "odometry after the bad messages")
+    assert len(probe.odometry) == 2  # none for the refused messages
+    assert convert.stamp_to_nanoseconds(probe.odometry[1].header.stamp) == round(4 * DT * 1e9)
+    probe.wait(lambda: sum("message refused" in s.message for s in probe.ekf_statuses()) >= 2,
+               10.0, "refusal diagnostics")
+    refusals = " ".join(s.message for s in probe.ekf_statuses())
+    assert "frame_id is 'imu_link'" in refusals and "NaN" in refusals
+    # only the IMU speaks: DVL and pressure are reported stale
+    probe.wait(lambda: any("stale sensor(s): dvl, pressure" in s.message
+                           for s in probe.ekf_statuses()), 10.0, "a stale-sensor warning")
+    assert processes.procs[0][1].poll() is None
+
+
+def test_params_file_lists_the_node_parameters() -> None:
+    data = yaml.safe_load(PARAMS_FILE.read_text())
+    params = data["/**"]["ros__parameters"]
+    text = PARAMS_FILE.read_text()
+    for name in ("vehicle", "initial_position_ned", "initial_yaw_deg", "gate_probability",
+                 "buffer_seconds", "stale_timeout", "position_from_fix", "depth_from_pressure"):
+        assert name in params, name
+    for name in ("gyro_noise_density", "accel_noise_density", "depth_bias"):
+        assert f"# {name}:" in text, name  # documented, default from the vehicle file
+    assert params["gate_probability"] == pytest.approx(0.999)
