@@ -97,8 +97,8 @@ class TrajectoryNode(Node):
         if p["start_from_odometry"]:
             # check the scenario and its parameters now; the plan starts at the first odometry
             make_trajectory(self.scenario, self.vehicle,
-                            initial_position_ned=list(p["initial_position_ned"]),
-                            initial_yaw_deg=p["initial_yaw_deg"], **self.scenario_params)
+                            **{"initial_position_ned": list(p["initial_position_ned"]),
+                               "initial_yaw_deg": p["initial_yaw_deg"], **self.scenario_params})
             self._odometry = self.create_subscription(Odometry, "odometry", self._on_odometry,
                                                       COMMAND_QOS)
         else:
@@ -109,9 +109,10 @@ class TrajectoryNode(Node):
 
     def _start(self, position_ned: Any, yaw_deg: float) -> None:
         """Build the scenario from a start pose and publish it (construction errors raise)."""
+        start = {"initial_position_ned": [float(v) for v in position_ned],
+                 "initial_yaw_deg": float(yaw_deg)}
         trajectory = make_trajectory(self.scenario, self.vehicle,
-                                     initial_position_ned=[float(v) for v in position_ned],
-                                     initial_yaw_deg=float(yaw_deg), **self.scenario_params)
+                                     **{**start, **self.scenario_params})
         self._publish_plan(trajectory, self.scenario)
 
     def _on_odometry(self, msg: Odometry) -> None:

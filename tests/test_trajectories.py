@@ -32,6 +32,8 @@ from auv_control.trajectories.profile import (
     PEAK_ACCELERATION,
     PEAK_RATE,
     min_jerk,
+    ramped_duration,
+    ramped_progress,
     smooth_ramp,
 )
 from auv_control.trajectories.sampled import sample_times
@@ -93,6 +95,21 @@ def test_smooth_ramp_is_the_integral_of_the_min_jerk_rate() -> None:
     assert_allclose(np.gradient(rate, t)[1:-1], accel[1:-1], atol=1e-4)
     assert_allclose(smooth_ramp(ramp, ramp).value, ramp / 2)
     assert smooth_ramp(6.0, ramp) == (ramp / 2 + 2.0, 1.0, 0.0)
+
+
+def test_ramped_progress_covers_the_length_and_ends_at_rest() -> None:
+    kw = {"length": 30.0, "rate": 2.0, "ramp_time": 4.0}
+    duration = ramped_duration(**kw)
+    assert_allclose(duration, 2 * 4.0 + (30.0 - 8.0) / 2.0)
+    assert ramped_progress(0.0, **kw) == (0.0, 0.0, 0.0)
+    assert_allclose(ramped_progress(duration, **kw), (30.0, 0.0, 0.0), atol=1e-12)
+    assert_allclose(ramped_progress(duration / 2, **kw)[1:], (2.0, 0.0))
+    t = np.linspace(0.0, duration, 8001)
+    values = np.array([ramped_progress(x, **kw) for x in t])
+    assert_allclose(np.gradient(values[:, 0], t)[1:-1], values[1:-1, 1], atol=1e-4)
+    assert np.all(np.diff(values[:, 0]) >= 0.0)
+    with pytest.raises(ValueError, match="shorter"):
+        ramped_duration(length=1.0, rate=2.0, ramp_time=4.0)
 
 
 # --------------------------------------------------------- exact derivatives
@@ -224,6 +241,25 @@ def test_helix_geometry() -> None:
         # tangent heading: no sway, constant surge 2 pi r / T and heave 4 / 60
         assert_allclose(s.velocity[:3], [2 * math.pi * 4 / 60, 0.0, 4 / 60], atol=1e-12)
         assert_allclose(s.acceleration, 0.0, atol=1e-12)
+
+
+def test_helix_with_a_ramp_starts_and_ends_at_rest_on_the_same_path() -> None:
+    plain = build("helix")
+    ramped = build("helix", ramp_time=10.0)
+    assert ramped.duration == 60.0
+    assert_allclose(ramped.sample(0.0).velocity, 0.0, atol=1e-12)
+    assert_allclose(ramped.sample(60.0 - 1e-9).velocity, 0.0, atol=1e-9)
+    assert_allclose(ramped.sample(60.0).position, plain.sample(60.0).position, atol=1e-9)
+    cruise = 60.0 / 50.0
+    assert_allclose(ramped.sample(30.0).velocity[0], cruise * 2 * math.pi * 4 / 60, rtol=1e-12)
+    for t in interior_times(ramped):
+        s = ramped.sample(float(t))
+        v_ned, omega, accel = central_derivatives(ramped, float(t))
+        assert_allclose(quat.rotation_matrix(s.quaternion) @ s.velocity[:3], v_ned, atol=1e-7)
+        assert_allclose(s.velocity[3:], omega, atol=1e-7)
+        assert_allclose(s.acceleration, accel, atol=2e-6)
+    with pytest.raises(TrajectoryError, match="ramp_time"):
+        build("helix", ramp_time=31.0)
 
 
 def test_helix_to_port_turns_the_other_way() -> None:

@@ -86,9 +86,10 @@ def _step_y(vehicle: Vehicle, start: Pose, *, depth: float = 5.0, yaw_deg: float
 
 
 def _helix(vehicle: Vehicle, start: Pose, *, radius: float = 4.0, turns: float = 1.0,
-           descent: float = 4.0, duration: float = 60.0, direction: int = 1) -> Trajectory:
+           descent: float = 4.0, duration: float = 60.0, direction: int = 1,
+           ramp_time: float = 0.0) -> Trajectory:
     return Helix(start, radius=radius, turns=turns, descent=descent, duration=duration,
-                 direction=direction)
+                 direction=direction, ramp_time=ramp_time)
 
 
 def _yaw_wrap(vehicle: Vehicle, start: Pose, *, center_deg: float = 180.0,

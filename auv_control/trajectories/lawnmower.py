@@ -19,7 +19,7 @@ from auv_control.trajectories.base import (
     yaw_quaternion,
 )
 from auv_control.trajectories.goto import goto
-from auv_control.trajectories.profile import PEAK_RATE, smooth_ramp
+from auv_control.trajectories.profile import PEAK_RATE, ramped_duration, ramped_progress
 from auv_dynamics import quaternion as quat
 from auv_dynamics.vehicle import Vehicle
 
@@ -82,23 +82,20 @@ class LawnmowerSurvey(TimedTrajectory):
         self.turn_length = 2.0 * self.spacing
         self.length = self.legs * self.leg_length + (self.legs - 1) * self.turn_length
         self.ramp_time = float(ramp_time)
-        ramp_distance = 0.5 * self.speed * self.ramp_time
-        if 2.0 * ramp_distance > self.length:
+        if self.speed * self.ramp_time > self.length:
             raise TrajectoryError(
                 f"lawnmower path ({self.length:.3g} m) is shorter than the speed-up and "
-                f"slow-down distance ({2 * ramp_distance:.3g} m): lower speed or lengthen legs")
-        self.duration = 2.0 * self.ramp_time + (self.length - 2.0 * ramp_distance) / self.speed
+                f"slow-down distance ({self.speed * self.ramp_time:.3g} m): lower speed or "
+                "lengthen legs")
+        self.duration = ramped_duration(length=self.length, rate=self.speed,
+                                        ramp_time=self.ramp_time)
         c, s = math.cos(self.yaw0), math.sin(self.yaw0)
         self._rotation = np.array([[c, -s], [s, c]])
 
     def progress(self, t: float) -> tuple[float, float, float]:
         """``(sigma, sigma', sigma'')``: path parameter and its time derivatives."""
-        v, tr = self.speed, self.ramp_time
-        if t <= self.duration - tr:
-            p = smooth_ramp(t, tr)
-            return v * p.value, v * p.rate, v * p.acceleration
-        p = smooth_ramp(self.duration - t, tr)
-        return self.length - v * p.value, v * p.rate, -v * p.acceleration
+        return tuple(ramped_progress(t, length=self.length, rate=self.speed,
+                                     ramp_time=self.ramp_time))
 
     def local_path(self, sigma: float) -> FloatArray:
         """Local position and sigma-derivatives up to order 3, shape (4, 2)."""

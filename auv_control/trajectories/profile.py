@@ -70,3 +70,26 @@ def smooth_ramp(t: float, ramp_time: float) -> Profile:
     x4 = x**4
     p = min_jerk(x)
     return Profile(ramp_time * x4 * (2.5 - 3.0 * x + x * x), p.value, p.rate / ramp_time)
+
+
+def ramped_progress(t: float, *, length: float, rate: float, ramp_time: float) -> Profile:
+    """Progress along a path of ``length`` at ``rate``, starting and stopping smoothly.
+
+    The rate rises from 0 to ``rate`` over ``ramp_time`` (:func:`smooth_ramp`),
+    stays there, and falls back to 0 over the last ``ramp_time``; the whole
+    takes :func:`ramped_duration` and needs ``length >= rate * ramp_time``.
+    """
+    duration = ramped_duration(length=length, rate=rate, ramp_time=ramp_time)
+    if t <= duration - ramp_time:
+        p = smooth_ramp(t, ramp_time)
+        return Profile(rate * p.value, rate * p.rate, rate * p.acceleration)
+    p = smooth_ramp(duration - t, ramp_time)
+    return Profile(length - rate * p.value, rate * p.rate, -rate * p.acceleration)
+
+
+def ramped_duration(*, length: float, rate: float, ramp_time: float) -> float:
+    """Duration of :func:`ramped_progress`: ``2 T_r + (length - rate T_r) / rate``."""
+    if rate * ramp_time > length * (1.0 + 1e-12):
+        raise ValueError(f"a path of length {length:.6g} is shorter than its speed-up and "
+                         f"slow-down distance {rate * ramp_time:.6g}")
+    return 2.0 * ramp_time + (length - rate * ramp_time) / rate
