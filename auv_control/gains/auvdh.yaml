@@ -23,6 +23,7 @@ nftsmc:
     rho: [0.5, 2, 1.3, 1, 1, 1]              # rho_i, exponent of the reaching law (eq. 15), dimensionless
     K1: [1.15, 0.215, 0.4, 10, 1, 0.8]       # k_1,i, linear reaching gain (eq. 15), 1/s
     K2: [1.15, 0.215, 0.31, 10, 1, 0.8]      # k_2,i, power reaching gain (eq. 15), 1/s
+    rate_band: [1.517e-3, 1.778e-4, 0, 1.1408, 0, 0]  # |e_dot| band of sig(e_dot)^(2-gamma2), m/s (rad/s); rule of vectored8.yaml (depends on B, gamma2 and dt = 0.01 s only)
 
 ftsmc:
   default_set: default

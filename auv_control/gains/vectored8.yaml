@@ -37,13 +37,15 @@ ftsmc:
 
 smc:
   default_set: default
-  default:                    # not from a paper (paper 001's gains are for the 135 kg auvdh); same structure as eq. 23
-    lambda: 2.0               # surface bandwidth lambda in s = e_dot + lambda e, 1/s
-    phi: 0.5                  # boundary-layer thickness Phi (eq. 22), units of s (m/s, rad/s)
-    k_s: 10.0                 # k_s (K_sp), switching gain on sat(s/Phi), N (N m on angles)
-    k_sv: 5.0                 # k_sv (K_si), proportional gain on s, N s/m (N m s/rad)
-    k_sd: 10.0                # k_sd (K_sd), velocity-error damping, N s/m (N m s/rad)
-    wrap_angles: true         # wrap the Euler-angle error to [-pi, pi), bool
+  default:                    # not from a paper (paper 001's gains are for the 135 kg auvdh); eq. 23 with
+    # per-axis gains from the rule k_s / phi = k_sd = M_ii (diagonal of M_RB + M_A), k_sv = 0, so that
+    # inside the boundary layer e_ddot + 2 e_dot + e = 0 (critically damped, 1 rad/s) on every axis
+    lambda: 1.0                                        # surface bandwidth lambda in s = e_dot + lambda e, 1/s
+    phi: 0.5                                           # boundary-layer thickness Phi (eq. 22), units of s (m/s, rad/s)
+    k_s: [11.72, 15.32, 16.26, 0.081, 0.081, 0.14]     # k_s (K_sp), switching gain on sat(s/Phi), N (N m)
+    k_sv: 0.0                                          # k_sv (K_si), proportional gain on s, N s/m (N m s/rad)
+    k_sd: [23.44, 30.64, 32.51, 0.162, 0.162, 0.28]    # k_sd (K_sd), velocity-error damping, N s/m (N m s/rad)
+    wrap_angles: true                                  # wrap the Euler-angle error to [-pi, pi), bool
 
 pid:
   default_set: default
