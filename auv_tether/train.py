@@ -238,6 +238,8 @@ def fit(x_train: FloatArray, y_train: FloatArray, x_val: FloatArray, y_val: Floa
 
 def error_metrics(predicted: FloatArray, target: FloatArray) -> dict[str, float]:
     """MAE and max absolute error [N] per component, and the regression R (all outputs)."""
+    if len(target) < 2:
+        return dict.fromkeys(("mae", "max_error", "r", "max_force_error"), float("nan"))
     err = np.abs(predicted - target)
     r = float(np.corrcoef(predicted.ravel(), target.ravel())[0, 1])
     return {"mae": float(err.mean()), "max_error": float(err.max()), "r": r,
