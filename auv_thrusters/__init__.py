@@ -13,6 +13,7 @@ from auv_thrusters.configuration import (
     thrust_bounds,
     thruster_indices,
 )
+from auv_thrusters.dynamics import ThrusterDynamics, ThrusterDynamicsError, ThrusterMapError
 
 __all__ = [
     "AXES",
@@ -20,6 +21,9 @@ __all__ = [
     "Allocation",
     "AllocationError",
     "Allocator",
+    "ThrusterDynamics",
+    "ThrusterDynamicsError",
+    "ThrusterMapError",
     "UnknownThrusterError",
     "axis_capacity",
     "condition_number",
