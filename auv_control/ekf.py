@@ -84,7 +84,7 @@ DBG = slice(9, 12)
 DBA = slice(12, 15)
 DBD = 15
 #: error-state indices of position, velocity and attitude (the NEES dimensions)
-PVA = np.r_[0:9]
+PVA = slice(0, 9)
 
 _I3 = np.eye(3)
 
@@ -260,7 +260,8 @@ class ErrorStateEkf:
         self._g = params.gravity
         self._buffer_ns = round(params.buffer_seconds * NANOSECONDS)
         self._F = np.eye(ERROR_STATE_SIZE)
-        self._q_diag = np.zeros(ERROR_STATE_SIZE)
+        self._q_cache: dict[float, FloatArray] = {}
+        self._diag = np.diag_indices(ERROR_STATE_SIZE)
         self._eye = np.eye(ERROR_STATE_SIZE)
         self._state: _Snapshot | None = None
         self._base: _Snapshot | None = None
@@ -421,8 +422,7 @@ class ErrorStateEkf:
         q_t = xt[3:7] / math.sqrt(float(xt[3:7] @ xt[3:7]))
         e = np.concatenate([xt[0:3] - s.x[0:3], _rotation(q_t) @ xt[7:10] - s.x[3:6],
                             _rotation_vector(_multiply(s.x[6:10] * _CONJUGATE, q_t))])
-        p = s.P[np.ix_(PVA, PVA)]
-        return float(e @ np.linalg.solve(p, e))
+        return float(e @ np.linalg.solve(s.P[PVA, PVA], e))
 
     # ------------------------------------------------------------ log and replay
     def _current(self) -> _Snapshot:
@@ -512,12 +512,11 @@ class ErrorStateEkf:
         f = accel_mean - x[13:16]
         q = x[6:10]
         rot = _rotation(q)
-        half = 0.5 * dt * omega
-        rot_mid = rot @ (_I3 + _skew(half))
-        a = rot_mid @ f
+        # a = R (I + [omega dt / 2]x) f + g: the specific force at the mid-step attitude
+        a = rot @ (f + _cross(0.5 * dt * omega, f))
         a[2] += self._g
-        v = x[3:6]
-        x[0:3] += v * dt + 0.5 * dt * dt * a
+        v = x[3:6].copy()
+        x[0:3] += v * dt + (0.5 * dt * dt) * a
         x[3:6] = v + a * dt
         dq = _exp(omega * dt)
         qn = _multiply(q, dq)
@@ -525,23 +524,30 @@ class ErrorStateEkf:
         # error-state transition (first order, Sola eq. 269)
         fm = self._F
         fm[0:3, 3:6] = _I3 * dt
-        fm[3:6, 6:9] = -(rot @ _skew(f)) * dt
-        fm[3:6, 12:15] = -rot * dt
+        fm[3:6, 6:9] = (rot @ _skew(f)) * -dt
+        fm[3:6, 12:15] = rot * -dt
         fm[6:9, 6:9] = _rotation(dq).T
-        fm[6:9, 9:12] = -_I3 * dt
-        p = self.params
-        qd = self._q_diag
-        sa2 = p.accel_noise_density ** 2
-        qd[0:3] = sa2 * dt ** 3 / 3.0
-        qd[3:6] = sa2 * dt
-        qd[6:9] = p.gyro_noise_density ** 2 * dt
-        qd[9:12] = p.gyro_bias_random_walk ** 2 * dt
-        qd[12:15] = p.accel_bias_random_walk ** 2 * dt
-        qd[15] = p.depth_bias_random_walk ** 2 * dt
+        fm[6:9, 9:12] = _I3 * -dt
         cov = fm @ s.P @ fm.T
-        cov[np.diag_indices(ERROR_STATE_SIZE)] += qd
+        cov[self._diag] += self._process_noise(dt)
         s.P = 0.5 * (cov + cov.T)
         s.t_ns = t_ns
+
+    def _process_noise(self, dt: float) -> FloatArray:
+        """Diagonal of the discrete process noise ``Q(dt)`` (module docstring), cached per dt."""
+        cached = self._q_cache.get(dt)
+        if cached is not None:
+            return cached
+        p = self.params
+        sa2 = p.accel_noise_density ** 2
+        qd = np.concatenate([
+            np.full(3, sa2 * dt ** 3 / 3.0), np.full(3, sa2 * dt),
+            np.full(3, p.gyro_noise_density ** 2 * dt),
+            np.full(3, p.gyro_bias_random_walk ** 2 * dt),
+            np.full(3, p.accel_bias_random_walk ** 2 * dt), [p.depth_bias_random_walk ** 2 * dt]])
+        if len(self._q_cache) < 64:
+            self._q_cache[dt] = qd
+        return qd
 
     # ------------------------------------------------------------ updates
     def _dvl(self, s: _Snapshot, v_meas: FloatArray, var: float, valid: bool) -> None:
