@@ -151,6 +151,16 @@ def test_holds_the_first_pose_and_rejects_bad_odometry(processes, ros_node) -> N
     assert_allclose(_tau(probe.wrench_for(5_020_000_000)[0]), 0.0)
     probe.wait(lambda: any("odometry rejected" in s.message and s.level == WARN
                            for s in probe.statuses), 5.0, "the rejection diagnostic")
+    # so does a NaN velocity
+    bad = convert.state_to_odometry(x1, convert.stamp_from_nanoseconds(5_030_000_000))
+    bad.twist.twist.linear.x = math.nan
+    probe.odometry.publish(bad)
+    probe.wait(lambda: len(probe.wrench_for(5_030_000_000)) >= 1, 5.0, "the NaN odometry wrench")
+    assert_allclose(_tau(probe.wrench_for(5_030_000_000)[0]), 0.0)
+    # the node goes on: a good message is controlled again
+    probe.send_odometry(x1, 5_040_000_000)
+    assert_allclose(_tau(probe.wrench_for(5_040_000_000)[0]),
+                    offline.compute(5.04, x1_parsed, hold), atol=1e-9)
     assert proc.poll() is None
 
 
@@ -196,4 +206,34 @@ def test_manual_mode_tracks_cmd_vel(processes, ros_node) -> None:
             break
     assert tau[0] > 0.0  # accelerates forward to follow 0.2 m/s
     assert tau[5] < 0.0  # and turns left (negative FRD yaw)
+    assert proc.poll() is None
+
+
+@pytest.mark.graph
+def test_mode_switch_at_run_time_and_bad_reference(processes, ros_node) -> None:
+    from rclpy.parameter import Parameter
+    from rclpy.parameter_client import AsyncParameterClient
+
+    proc = _start(processes, "vehicle:=vectored8", "controller:=nftsmc")
+    probe = Probe(ros_node)
+    probe.wait_matched()
+    bad_plan = convert.trajectory_to_msg(make_trajectory("hold", V8),
+                                         convert.stamp_from_nanoseconds(0))
+    bad_plan.header.frame_id = "odom"
+    probe.reference.publish(bad_plan)
+    probe.wait(lambda: any("reference rejected" in s.message for s in probe.statuses), 10.0,
+               "the bad-reference diagnostic")
+    client = AsyncParameterClient(ros_node, "/auv/controller")
+    assert client.wait_for_services(timeout_sec=10.0)
+
+    def set_mode(value: str) -> bool:
+        future = client.set_parameters([Parameter("mode", value=value)])
+        probe.wait(future.done, 10.0, f"set mode {value}")
+        return future.result().results[0].successful
+
+    assert not set_mode("autopilot")  # refused with a reason
+    assert set_mode("manual")
+    probe.wait(lambda: any(kv.key == "mode" and kv.value == "manual"
+                           for s in probe.statuses for kv in s.values), 10.0,
+               "manual mode in the diagnostics")
     assert proc.poll() is None
