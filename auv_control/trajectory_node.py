@@ -11,8 +11,10 @@ A thin adapter around :mod:`auv_control.trajectories`:
   twists and accelerations, one point every ``publish_dt`` s and the end);
 * with ``start_from_odometry`` the scenario waits for the first ``odometry``
   message and starts at its position and heading;
-* a ``setpoint`` (geometry_msgs/PoseStamped in ``map``) re-plans a minimum-jerk
-  ``goto`` from the current reference sample (at the node clock time) to it;
+* a ``setpoint`` (geometry_msgs/PoseStamped in ``map``) re-plans a move from
+  the current reference sample (at the node clock time) to it: a minimum-jerk
+  ``goto`` if the reference is at rest, else a quintic that continues its
+  velocity and acceleration (:func:`auv_control.trajectories.goto_from`);
 * a ``waypoints`` path (nav_msgs/Path in ``map``, at least 2 poses) re-plans a
   chain of such moves from the current reference sample through its poses.
 
@@ -33,14 +35,14 @@ from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescri
 from rclpy.node import Node
 from trajectory_msgs.msg import MultiDOFJointTrajectory
 
-from auv_control.reference import Trajectory
+from auv_control.reference import ReferenceSample, Trajectory
 from auv_control.trajectories import (
     Pose,
     TrajectoryError,
-    goto,
+    goto_from,
     make_trajectory,
     scenario_names,
-    waypoints,
+    waypoints_from,
 )
 from auv_control.trajectory_msgs import (
     CommandError,
@@ -165,12 +167,10 @@ class TrajectoryNode(Node):
         self.pub_reference.publish(msg)
         self.diag.report(OK, f"published {label} plan", self._values(points=len(msg.points)))
 
-    def _current_pose(self) -> Pose:
+    def _current_sample(self) -> ReferenceSample:
         if self.plan is None:
             raise CommandError("no plan yet (waiting for the first odometry message)")
-        t = max(0.0, (self._now_ns() - self.plan_start_ns) * 1e-9)
-        s = self.plan.sample(t)
-        return Pose(s.position, s.quaternion)
+        return self.plan.sample(max(0.0, (self._now_ns() - self.plan_start_ns) * 1e-9))
 
     def _reject(self, topic: str, reason: str, level: int = WARN) -> None:
         self.rejected += 1
@@ -189,7 +189,8 @@ class TrajectoryNode(Node):
         try:
             _, position, quaternion = convert.pose_stamped_from_msg(msg, "setpoint")
             check_depth(position, self.vehicle.limits, what="setpoint")
-            trajectory = goto(self._current_pose(), Pose(position, quaternion), self.vehicle)
+            trajectory = goto_from(self._current_sample(), Pose(position, quaternion),
+                                   self.vehicle)
         except COMMAND_ERRORS as exc:
             self._reject("setpoint", str(exc))
             return
@@ -198,7 +199,7 @@ class TrajectoryNode(Node):
     def _on_waypoints(self, msg: Path) -> None:
         try:
             poses = self._path_poses(msg)
-            trajectory = waypoints([self._current_pose(), *poses], self.vehicle)
+            trajectory = waypoints_from(self._current_sample(), poses, self.vehicle)
         except COMMAND_ERRORS as exc:
             self._reject("waypoints", str(exc))
             return

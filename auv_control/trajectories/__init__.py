@@ -44,6 +44,7 @@ from auv_control.trajectories.goto import Goto, goto, minimum_duration, waypoint
 from auv_control.trajectories.goto import waypoints as _waypoint_chain
 from auv_control.trajectories.helix import Helix
 from auv_control.trajectories.lawnmower import LawnmowerSurvey, lawnmower
+from auv_control.trajectories.replan import GotoFromMotion, goto_from, waypoints_from
 from auv_control.trajectories.sampled import SampledTrajectory, slerp
 from auv_control.trajectories.sphere import Sphere
 from auv_control.trajectories.step import step
@@ -51,10 +52,11 @@ from auv_control.trajectories.yaw_wrap import YawWrap
 from auv_dynamics.vehicle import Vehicle, load_vehicle
 
 __all__ = [
-    "Chain", "Goto", "Helix", "Hold", "LawnmowerSurvey", "Pose", "SampledTrajectory", "Sphere",
-    "TimedTrajectory", "TrajectoryError", "YawWrap", "goto", "lawnmower", "limit_violations",
-    "make_pose", "make_trajectory", "minimum_duration", "pose_from_yaw", "scenario_names",
-    "scenario_parameters", "slerp", "step", "waypoints",
+    "Chain", "Goto", "GotoFromMotion", "Helix", "Hold", "LawnmowerSurvey", "Pose",
+    "SampledTrajectory", "Sphere", "TimedTrajectory", "TrajectoryError", "YawWrap", "goto",
+    "goto_from", "lawnmower", "limit_violations", "make_pose", "make_trajectory",
+    "minimum_duration", "pose_from_yaw", "scenario_names", "scenario_parameters", "slerp", "step",
+    "waypoints", "waypoints_from",
 ]
 
 
