@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from abc import ABC, abstractmethod
 from collections.abc import Sequence
 from typing import NamedTuple
 
@@ -57,7 +58,7 @@ def check_time(t: float) -> float:
     return value
 
 
-class TimedTrajectory:
+class TimedTrajectory(ABC):
     """Base of the analytic scenarios: rest before 0, motion on ``[0, duration]``, rest after.
 
     Subclasses set ``duration`` and implement ``_sample(t)`` for
@@ -67,8 +68,9 @@ class TimedTrajectory:
 
     duration: float = 0.0
 
+    @abstractmethod
     def _sample(self, t: float) -> ReferenceSample:
-        raise TypeError(f"{type(self).__name__} does not define _sample")
+        """Desired motion for ``0 <= t <= duration``."""
 
     def sample(self, t: float) -> ReferenceSample:
         """Desired motion at ``t`` seconds since the plan start."""
@@ -80,12 +82,6 @@ class TimedTrajectory:
             last = self._sample(self.duration)
             return hold_sample(last.position, last.quaternion)
         return self._sample(t)
-
-    def final_pose(self) -> Pose:
-        """Pose at the end of the plan (the start pose for an open-ended one)."""
-        end = 0.0 if math.isinf(self.duration) else self.duration
-        s = self.sample(end)
-        return Pose(s.position, s.quaternion)
 
 
 class Hold(TimedTrajectory):
