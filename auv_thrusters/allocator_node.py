@@ -1,0 +1,253 @@
+"""ROS 2 node ``allocator``: ``wrench/command`` -> ``thrusters/command``, within thrust limits.
+
+A thin adapter around :class:`auv_thrusters.Allocator`:
+
+* ``wrench/command`` (geometry_msgs/WrenchStamped, ``base_link`` FLU): for **every**
+  accepted message one ``thrusters/command`` (sensor_msgs/JointState, ``name`` =
+  thruster names of the vehicle file, ``effort`` = thrust in N) and one
+  ``wrench/achieved`` (WrenchStamped, the wrench the thrusts really give) are
+  published with the wrench's header stamp copied (the lockstep chain waits for
+  that stamp). With ``per_thruster_topics`` each thrust also goes out as
+  std_msgs/Float64 on ``thrusters/<name>/command``.
+* A wrench with NaN/inf or in another frame is rejected with a diagnostic and
+  never reaches the thrusters.
+* Watchdog (node clock, sim-time aware): no accepted wrench for
+  ``watchdog_timeout`` -> zero thrust stamped with the node clock and an ERROR on
+  ``/diagnostics``, repeated every ``watchdog_period`` while the input is stale.
+* ``failed_thrusters`` can be set at run time; unknown names are refused.
+* ``/diagnostics``: saturation, wrench error, failed thrusters, counters.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from geometry_msgs.msg import WrenchStamped
+from rcl_interfaces.msg import (
+    FloatingPointRange,
+    ParameterDescriptor,
+    ParameterType,
+    SetParametersResult,
+)
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64
+
+from auv_dynamics.ros import convert
+from auv_dynamics.ros.diagnostics import Diagnostics
+from auv_dynamics.ros.node_main import run_node
+from auv_dynamics.ros.qos import COMMAND_QOS
+from auv_dynamics.vehicle import load_vehicle
+from auv_thrusters.allocation import DEFAULT_PRIORITY, Allocator
+from auv_thrusters.configuration import UnknownThrusterError, thruster_indices
+
+#: DiagnosticStatus levels as the integers ``Diagnostics.report`` takes.
+OK, WARN, ERROR = 0, 1, 2
+
+
+def _descriptor(description: str, *, low: float | None = None, high: float | None = None,
+                read_only: bool = True, kind: int | None = None,
+                dynamic: bool = False) -> ParameterDescriptor:
+    d = ParameterDescriptor(description=description, read_only=read_only,
+                            dynamic_typing=dynamic)
+    if kind is not None:
+        d.type = kind
+    if low is not None and high is not None:
+        d.floating_point_range = [FloatingPointRange(from_value=float(low), to_value=float(high))]
+    return d
+
+
+def _numbers(value: Any, what: str) -> list[float] | None:
+    """A numeric array parameter (ints or doubles); None or empty means "default"."""
+    if value is None or (isinstance(value, str) and not value.strip()):
+        return None
+    if isinstance(value, str | bytes) or not hasattr(value, "__len__"):
+        raise ValueError(f"parameter {what} must be an array of numbers, got {value!r}")
+    if len(value) == 0:
+        return None
+    try:
+        return [float(v) for v in value]
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"parameter {what} must be an array of numbers, got {value!r}") from exc
+
+
+def _names(value: Any) -> list[str]:
+    """Thruster names of a string-array parameter; unset and empty strings mean none."""
+    return [str(v) for v in (value or []) if str(v)]
+
+
+class AllocatorNode(Node):
+    """Allocates each commanded body wrench to the vehicle's thrusters."""
+
+    def __init__(self, **kwargs: Any) -> None:
+        kwargs.setdefault("namespace", "auv")
+        super().__init__("allocator", **kwargs)
+        p = self._declare_parameters()
+        self.vehicle = load_vehicle(p["vehicle"])
+        self.names = self.vehicle.thruster_names
+        rate_limit = float(p["rate_limit"])
+        self.allocator = Allocator(
+            self.vehicle,
+            weights=_numbers(p["weights"], "weights"),
+            priority=_numbers(p["axis_priority"], "axis_priority"),
+            rate_limit=rate_limit if rate_limit > 0.0 else None,
+            failed=_names(p["failed_thrusters"]),
+        )
+        self.watchdog_timeout = float(p["watchdog_timeout"])
+        self.counts = {"wrench": 0, "rejected": 0, "saturated": 0, "stale": 0}
+        self.saturated = False
+        self.last_error = np.zeros(6)
+        self.last_problem = ""
+        self.last_stamp_ns: int | None = None
+        self.last_receipt_ns: int | None = None  # node clock at the last accepted wrench
+        self.watch_since_ns: int | None = None  # node clock the watchdog measures from
+        self.diag = Diagnostics(self)
+        self.pub_thrusters = self.create_publisher(JointState, "thrusters/command", COMMAND_QOS)
+        self.pub_achieved = self.create_publisher(WrenchStamped, "wrench/achieved", COMMAND_QOS)
+        self.pub_single = ({name: self.create_publisher(Float64, f"thrusters/{name}/command",
+                                                        COMMAND_QOS) for name in self.names}
+                           if p["per_thruster_topics"] else {})
+        self.create_subscription(WrenchStamped, "wrench/command", self._on_wrench, COMMAND_QOS)
+        self.add_on_set_parameters_callback(self._on_set_parameters)
+        self.create_timer(float(p["watchdog_period"]), self._check_watchdog)
+        self.create_timer(float(p["diagnostics_period"]), self._report)
+
+    def _declare_parameters(self) -> dict[str, Any]:
+        n = len(load_vehicle(self.declare_parameter(
+            "vehicle", "auvdh", _descriptor("shipped vehicle name or YAML path")).value).thrusters)
+        specs: list[tuple[str, Any, ParameterDescriptor]] = [
+            ("weights", None, _descriptor(
+                f"per-thruster cost weights, {n} positive numbers in file order "
+                "(unset: all 1)", dynamic=True)),
+            ("axis_priority", [float(v) for v in DEFAULT_PRIORITY], _descriptor(
+                "priority rank of each axis [X Y Z K M N] when saturated, lower first "
+                "(default roll and pitch, then heave, then the rest)", dynamic=True)),
+            ("rate_limit", 0.0, _descriptor("largest thrust change [N/s], 0 = off",
+                                            low=0.0, high=1e6)),
+            ("watchdog_timeout", 0.5, _descriptor(
+                "no wrench for this long -> zero thrust and an error [s]", low=0.01, high=60.0)),
+            ("watchdog_period", 0.1, _descriptor(
+                "period of the watchdog check and of the zero commands while stale [s]",
+                low=0.001, high=10.0)),
+            ("failed_thrusters", Parameter.Type.STRING_ARRAY, _descriptor(
+                "names of failed thrusters, held at zero (settable at run time)",
+                read_only=False, kind=ParameterType.PARAMETER_STRING_ARRAY)),
+            ("per_thruster_topics", False, _descriptor(
+                "also publish std_msgs/Float64 thrust [N] on thrusters/<name>/command")),
+            ("diagnostics_period", 1.0, _descriptor("period of the status on /diagnostics [s]",
+                                                    low=0.01, high=60.0)),
+        ]
+        out = {name: self.declare_parameter(name, default, desc).value
+               for name, default, desc in specs}
+        out["vehicle"] = self.get_parameter("vehicle").value
+        return out
+
+    # ------------------------------------------------------------- callbacks
+    def _now_ns(self) -> int:
+        return self.get_clock().now().nanoseconds
+
+    def _on_set_parameters(self, params: list[Parameter]) -> SetParametersResult:
+        for param in params:
+            if param.name == "failed_thrusters":
+                names = _names(param.value)
+                try:
+                    thruster_indices(self.vehicle, names)
+                except UnknownThrusterError as exc:
+                    return SetParametersResult(successful=False, reason=str(exc))
+        for param in params:
+            if param.name == "failed_thrusters":
+                self.allocator.set_failed(_names(param.value))
+                self.diag.report(WARN if self.allocator.failed else OK,
+                                 f"failed thrusters now: {list(self.allocator.failed)}",
+                                 self._values())
+        return SetParametersResult(successful=True)
+
+    def _on_wrench(self, msg: WrenchStamped) -> None:
+        try:
+            stamp_ns, tau = convert.wrench_stamped_from_msg(msg)
+        except convert.MessageError as exc:
+            self._reject(str(exc))
+            return
+        now_ns = self._now_ns()
+        result = self.allocator.solve(tau, dt=self._interval(stamp_ns, now_ns))
+        self.last_stamp_ns, self.last_receipt_ns = stamp_ns, now_ns
+        self._publish(msg.header.stamp, result.thrusts, result.tau_achieved)
+        self.counts["wrench"] += 1
+        self.last_error = result.tau_error
+        if result.saturated:
+            self.counts["saturated"] += 1
+        if result.saturated != self.saturated:
+            self.saturated = result.saturated
+            if self.saturated:
+                self.diag.report(WARN, "saturated: the achieved wrench differs from the "
+                                 "command", self._values())
+            else:
+                self.diag.report(OK, "wrench realised exactly again", self._values())
+
+    def _interval(self, stamp_ns: int, now_ns: int) -> float | None:
+        """Seconds since the previous wrench (stamps, else node clock) for the rate limit."""
+        if self.last_stamp_ns is not None and stamp_ns > self.last_stamp_ns:
+            return (stamp_ns - self.last_stamp_ns) * 1e-9
+        if self.last_receipt_ns is not None and now_ns > self.last_receipt_ns:
+            return (now_ns - self.last_receipt_ns) * 1e-9
+        return None
+
+    def _publish(self, stamp: Any, thrusts: np.ndarray, achieved: np.ndarray) -> None:
+        self.pub_thrusters.publish(convert.thrusts_to_joint_state(stamp, self.names, thrusts))
+        self.pub_achieved.publish(convert.wrench_stamped_to_msg(stamp, achieved))
+        for name, thrust in zip(self.names, thrusts, strict=True):
+            if name in self.pub_single:
+                self.pub_single[name].publish(Float64(data=float(thrust)))
+
+    def _check_watchdog(self) -> None:
+        now_ns = self._now_ns()
+        since = self.last_receipt_ns if self.last_receipt_ns is not None else self.watch_since_ns
+        if since is None:
+            self.watch_since_ns = now_ns  # first tick on a running clock: start measuring
+            return
+        age = (now_ns - since) * 1e-9
+        if age <= self.watchdog_timeout:
+            return
+        self.counts["stale"] += 1
+        self.allocator.reset()
+        self.saturated = False
+        stamp = convert.stamp_from_nanoseconds(now_ns)
+        self._publish(stamp, np.zeros(len(self.names)), np.zeros(6))
+        self.diag.report(ERROR, f"wrench/command stale for {age:.2f} s "
+                         f"(> {self.watchdog_timeout} s): zero thrust",
+                         self._values(wrench_age_s=f"{age:.3f}"))
+
+    def _reject(self, reason: str) -> None:
+        self.counts["rejected"] += 1
+        self.last_problem = f"wrench/command: {reason}"
+        self.diag.report(WARN, f"wrench/command rejected: {reason}", self._values())
+
+    def _values(self, **extra: Any) -> dict[str, Any]:
+        return {"vehicle": self.vehicle.name,
+                "failed_thrusters": ",".join(self.allocator.failed) or "none",
+                "saturated": str(self.saturated).lower(),
+                "wrench_error_frd": " ".join(f"{v:.4g}" for v in self.last_error),
+                "last_problem": self.last_problem or "none",
+                **{f"{k}_count": v for k, v in self.counts.items()}, **extra}
+
+    def _report(self) -> None:
+        if self.last_receipt_ns is None:
+            self.diag.report(WARN, "waiting for wrench/command", self._values())
+            return
+        if (self._now_ns() - self.last_receipt_ns) * 1e-9 > self.watchdog_timeout:
+            return  # the watchdog reports the error
+        if self.saturated:
+            self.diag.report(WARN, "saturated: the achieved wrench differs from the command",
+                             self._values())
+        elif self.allocator.failed:
+            self.diag.report(WARN, f"allocating without failed thrusters "
+                             f"{list(self.allocator.failed)}", self._values())
+        else:
+            self.diag.report(OK, "allocating", self._values())
+
+
+def main(args: list[str] | None = None) -> int:
+    """Entry point of ``auv-allocator``."""
+    return run_node(AllocatorNode, args)
