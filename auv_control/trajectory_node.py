@@ -10,7 +10,8 @@ A thin adapter around :mod:`auv_control.trajectories`:
   on the node clock, sim-time aware; ``map`` ENU poses, ``base_link`` FLU
   twists and accelerations, one point every ``publish_dt`` s and the end);
 * with ``start_from_odometry`` the scenario waits for the first ``odometry``
-  message and starts at its position and heading;
+  message and starts at its position (depth clipped to ``[0, max_depth]``)
+  and heading;
 * a ``setpoint`` (geometry_msgs/PoseStamped in ``map``) re-plans a move from
   the current reference sample (at the node clock time) to it: a minimum-jerk
   ``goto`` if the reference is at rest, else a quintic that continues its
@@ -122,9 +123,11 @@ class TrajectoryNode(Node):
             return
         try:
             _, x = convert.odometry_from_msg(msg, "odometry")
-            check_depth(x[0:3], self.vehicle.limits, what="odometry start pose")
+            # a start slightly above the surface (or below the limit) is moved inside the envelope
+            position = x[0:3].copy()
+            position[2] = min(max(position[2], 0.0), self.vehicle.limits.max_depth)
             yaw = math.degrees(float(quat.to_euler(x[3:7])[2]))
-            self._start(x[0:3], yaw)
+            self._start(position, yaw)
         except COMMAND_ERRORS as exc:
             self._reject("odometry", str(exc), level=ERROR)
             return
