@@ -74,6 +74,7 @@ class SimConfig:
     scenario_params : keyword arguments of the trajectory.
     initial_state : 13-vector ``x0``; default: the reference pose at ``t = 0``, at rest.
     tether_anchor_ned : tether anchor, NED m; default 1 m above the surface over ``x0``.
+    thruster_dead_band : with ``thruster_dynamics``, apply the thrusters' dead bands.
     """
 
     vehicle: Any
@@ -93,6 +94,7 @@ class SimConfig:
     scenario_params: Mapping[str, Any] | None = None
     initial_state: Any = None
     tether_anchor_ned: Any = None
+    thruster_dead_band: bool = True
 
     def __post_init__(self) -> None:
         for name in ("duration", "rate"):
@@ -226,7 +228,7 @@ def run(config: SimConfig, *, progress: Callable[[float, float], None] | None = 
         n_thr = len(vehicle.thrusters)
     if config.thruster_dynamics:
         dynamics_cls = _optional("auv_thrusters", "ThrusterDynamics", "thruster_dynamics=True")
-        dynamics = dynamics_cls(vehicle)
+        dynamics = dynamics_cls(vehicle, dead_band=config.thruster_dead_band)
     tether = None
     if config.tether != "off":
         tether_cls = _optional("auv_tether.wrench", "TetherModel", f"tether='{config.tether}'")

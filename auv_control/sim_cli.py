@@ -116,6 +116,8 @@ def build_parser() -> argparse.ArgumentParser:
                         help="ideal actuation: apply the commanded wrench as is")
     parser.add_argument("--no-thruster-dynamics", action="store_true",
                         help="thrusters reach their command at once")
+    parser.add_argument("--no-dead-band", action="store_true",
+                        help="thruster dynamics without the thrusters' dead bands")
     parser.add_argument("--metrics-from", type=non_negative_float, default=0.0,
                         help="start of the scored window, s")
     parser.add_argument("--metrics", default=None, help="write the metrics JSON to this file")
@@ -150,7 +152,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             model_mismatch=args.mismatch, allocator=not args.no_allocator,
             thruster_dynamics=not (args.no_allocator or args.no_thruster_dynamics),
             tether=args.tether, nav=args.nav, metrics_from=args.metrics_from,
-            gains=args.gains, scenario_params=args.scenario_params)
+            gains=args.gains, scenario_params=args.scenario_params,
+            thruster_dead_band=not args.no_dead_band)
         steps = args.duration * args.rate
         progress = None if (args.quiet or steps < PROGRESS_MIN_STEPS) else _progress_printer(
             args.duration)

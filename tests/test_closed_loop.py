@@ -37,13 +37,15 @@ def _has(module: str, attribute: str) -> bool:
         return False
 
 
-#: Thruster lag is simulated when its module is present in this checkout.
-HAS_THRUSTER_DYNAMICS = _has("auv_thrusters", "ThrusterDynamics")
+#: "Ideal model": the controller's model is the plant's and the thrusters give their
+#: allocated thrust at once (the allocator's saturation still applies).
+IDEAL = {"thruster_dynamics": False}
 
 
-def _sphere(controller: str, gains=None, duration: float = 120.0) -> SimConfig:
+def _sphere(controller: str, gains=None, duration: float = 120.0, **kwargs) -> SimConfig:
+    settings = {**IDEAL, **kwargs}
     return SimConfig("vectored8", controller, "sphere", duration, metrics_from=10.0,
-                     gains=gains, thruster_dynamics=HAS_THRUSTER_DYNAMICS)
+                     gains=gains, **settings)
 
 
 @pytest.fixture(scope="module")
@@ -58,7 +60,7 @@ def sphere_ftsmc():
 
 @pytest.fixture(scope="module")
 def step_smc():
-    return run(SimConfig("auvdh", "smc", "step", 60.0, thruster_dynamics=HAS_THRUSTER_DYNAMICS))
+    return run(SimConfig("auvdh", "smc", "step", 60.0, gains="paper", **IDEAL))
 
 
 # ----------------------------------------------------------- paper tasks
@@ -85,17 +87,39 @@ def test_literal_nftsmc_law_limit_cycles_at_100_hz(sphere_nftsmc):
     assert literal["chattering_index"] > 100.0 * sphere_nftsmc.metrics["chattering_index"]
 
 
-def test_smc_step_settles_level_and_smooth(step_smc):
-    m = step_smc.metrics
-    print("auvdh smc step:", json.dumps(m))
+def _check_step(m) -> None:
     assert m["settling_time_s"] is not None and m["settling_time_s"] < 30.0
     assert m["max_abs_roll_deg"] < 2.0 and m["max_abs_pitch_deg"] < 2.0
-    # no chattering: thrust increments never flip sign at the sample rate
     assert m["thrust_reversals_per_s"] < 1.0
+
+
+def test_smc_step_settles_level_and_smooth(step_smc):
+    m = step_smc.metrics
+    print("auvdh smc(paper) step:", json.dumps(m))
+    _check_step(m)  # settles < 30 s, |roll|, |pitch| < 2 deg, no thrust chattering
     # the reference does reach 5 m and 45 deg
     assert_allclose(step_smc.x_ref[-1, 2], 5.0)
     assert_allclose(math.degrees(quat.to_euler(step_smc.x_ref[-1, 3:7])[2]), 45.0)
     assert abs(step_smc.x[-1, 2] - 5.0) < 0.1
+
+
+def test_thresholds_hold_with_thruster_lag():
+    """With the thrusters' first-order lag (dead band off): the default (tuned) sets still pass."""
+    nft = run(_sphere("nftsmc", duration=60.0, thruster_dynamics=True,
+                      thruster_dead_band=False)).metrics
+    print("vectored8 nftsmc sphere 60 s, lag:", json.dumps(nft))
+    assert nft["position_rms_m"] < 0.02 and nft["attitude_rms_deg"] < 0.5
+    smc = run(SimConfig("auvdh", "smc", "step", 60.0)).metrics  # lag on, auvdh has no dead band
+    print("auvdh smc(tuned) step, lag:", json.dumps(smc))
+    _check_step(smc)
+
+
+def test_paper_smc_gains_limit_cycle_with_thruster_lag():
+    """lambda = 111: rotation loops at omega_n T ~ 1.5 with the 0.15 s lag oscillate."""
+    m = run(SimConfig("auvdh", "smc", "step", 40.0, gains="paper")).metrics
+    print("auvdh smc(paper) step, lag:", json.dumps(m))
+    assert m["settling_time_s"] is None
+    assert m["chattering_index"] > 20.0 * 3.0
 
 
 def test_sliding_surface_reaches_zero_in_finite_time():
@@ -103,7 +127,7 @@ def test_sliding_surface_reaches_zero_in_finite_time():
     x0 = make_state([0.3, 0.0, 2.2], quat.from_euler(0.0, 0.0, math.radians(20.0)))
     result = run(SimConfig("vectored8", "nftsmc", "hold", 20.0, initial_state=x0,
                            scenario_params={"initial_position_ned": [0.0, 0.0, 2.0]},
-                           thruster_dynamics=HAS_THRUSTER_DYNAMICS))
+                           **IDEAL))
     norm = np.linalg.norm(result.sliding, axis=1)
     assert norm[0] > 0.5
     assert np.max(np.diff(norm)) < 1e-6  # V = s^T s / 2 is non-increasing (eq. 15)
@@ -117,7 +141,7 @@ def test_smc_enters_its_boundary_layer_and_stays():
     x0 = make_state([0.0, 0.0, 1.0], quat.from_euler(0.0, 0.0, math.radians(20.0)))
     result = run(SimConfig("auvdh", "smc", "hold", 40.0, initial_state=x0,
                            scenario_params={"initial_position_ned": [0.0, 0.0, 2.0]},
-                           thruster_dynamics=HAS_THRUSTER_DYNAMICS))
+                           **IDEAL))
     ratio = np.max(np.abs(result.sliding) / 4.0, axis=1)  # Phi = 4
     assert ratio[0] > 5.0
     outside = np.nonzero(ratio >= 1.0)[0]
@@ -133,7 +157,7 @@ def yaw_wrap_runs():
                                      ("ftsmc_wrapped", "ftsmc", {"wrap_angles": True}),
                                      ("nftsmc", "nftsmc", None)):
         runs[label] = run(SimConfig("vectored8", controller, "yaw_wrap", 40.0, initial_state=x0,
-                                    gains=gains, thruster_dynamics=HAS_THRUSTER_DYNAMICS))
+                                    gains=gains, **IDEAL))
     return runs
 
 
@@ -157,7 +181,7 @@ def test_ftsmc_swings_through_180_deg_and_nftsmc_does_not(yaw_wrap_runs):
 
 # ------------------------------------------------------------ the runner
 def test_same_config_same_result_and_save(tmp_path):
-    config = SimConfig("vectored8", "pid", "helix", 2.0, thruster_dynamics=HAS_THRUSTER_DYNAMICS)
+    config = SimConfig("vectored8", "pid", "helix", 2.0)
     a, b = run(config), run(config)
     for name in ("x", "tau", "thrusts", "x_ref"):
         assert np.array_equal(getattr(a, name), getattr(b, name))

@@ -4,13 +4,22 @@
 # (a scalar applies to all six). Errors are in m for positions and rad for angles.
 
 smc:
-  default_set: paper
+  default_set: tuned
   paper:                      # paper 001, text after eq. 23 (reproduction set), same on every DOF
     lambda: 111               # "bandwidth" lambda in s = e_dot + lambda e, 1/s
     phi: 4                    # boundary-layer thickness Phi (eq. 22), units of s (m/s, rad/s)
     k_s: 20                   # k_s (K_sp), switching gain on sat(s/Phi), N (N m on angles)
     k_sv: 1.0e-4              # k_sv (K_si), proportional gain on s, N s/m (N m s/rad)
     k_sd: 55                  # k_sd (K_sd), velocity damping, N s/m (N m s/rad)
+    wrap_angles: true         # wrap the Euler-angle error to [-pi, pi), bool
+  tuned:                      # the paper's gains with lambda lowered for the thrusters' 0.15 s lag T
+    # Inside the layer each rotation loop has stiffness k_s lambda / Phi; on the smallest inertia (roll, M_44 = 5.31 kg m^2)
+    # lambda = 0.64 Phi M_44 / (k_s T^2) = 30 keeps omega_n T <= 0.8 (lambda = 111 limit-cycles with the lag).
+    lambda: 30                # surface bandwidth lambda, 1/s
+    phi: 4                    # as the paper
+    k_s: 20                   # as the paper
+    k_sv: 1.0e-4              # as the paper
+    k_sd: 55                  # as the paper
     wrap_angles: true         # wrap the Euler-angle error to [-pi, pi), bool
 
 nftsmc:
