@@ -186,7 +186,8 @@ class PlantNode(Node):
         self.pub_thrust = self.create_publisher(JointState, "thrusters/state", COMMAND_QOS)
         self.pub_tether = (self.create_publisher(WrenchStamped, "tether/wrench", COMMAND_QOS)
                            if self.plant.tether is not None else None)
-        self.create_subscription(JointState, "thrusters/command", self._on_command, COMMAND_QOS)
+        self.sub_command = self.create_subscription(JointState, "thrusters/command",
+                                                    self._on_command, COMMAND_QOS)
         self._publishers_by_topic = {
             "imu/data": self.pub_imu, "dvl/twist": self.pub_dvl, "pressure": self.pub_pressure,
             "position_fix": self.pub_fix, "ground_truth/odometry": self.pub_truth,
@@ -225,7 +226,7 @@ class PlantNode(Node):
             ("startup_timeout", 10.0, _descriptor(
                 "wall-clock wait for a thrusters/command publisher before step 0, s (0: none)",
                 low=0.0, high=3600.0)),
-            ("startup_settle", 0.5, _descriptor(
+            ("startup_settle", 1.5, _descriptor(
                 "wall-clock time the graph must look ready before step 0, s", low=0.0,
                 high=60.0)),
             ("wait_for_subscribers", ["ground_truth/odometry"], _descriptor(
@@ -321,7 +322,8 @@ class PlantNode(Node):
             self.context.try_shutdown()
 
     def _graph_ready(self) -> bool:
-        if self.count_publishers("thrusters/command") == 0:
+        in_graph = self.count_publishers("thrusters/command")
+        if in_graph == 0 or self.sub_command.get_publisher_count() < in_graph:
             return False
         for topic in self.wait_for_subscribers:
             in_graph = self.count_subscribers(topic)
@@ -331,7 +333,7 @@ class PlantNode(Node):
         return True
 
     def _wait_for_graph(self) -> None:
-        """Before step 0: a command publisher, and every listed topic's readers matched.
+        """Before step 0: command publishers and every listed topic's readers matched.
 
         Lockstep only works if the first sensor messages reach their readers, so
         the plant waits until the readers it sees in the graph are matched by its
@@ -470,7 +472,8 @@ class PlantNode(Node):
     def _report_timeout(self, t_ns: int, latest: tuple[int, np.ndarray] | None) -> None:
         self.stats["timeouts"] += 1
         missing = next((f"{node} (no publisher on {topic})" for topic, node in CHAIN
-                        if self.count_publishers(topic) == 0), None)
+                        if self.count_publishers(topic) == 0
+                        and (topic != "odometry" or self.count_subscribers(topic) > 0)), None)
         last = "none" if latest is None else f"{latest[0] * 1e-9:.3f} s"
         link = missing or "a node of the chain (all links have publishers)"
         self._report(
