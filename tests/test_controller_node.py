@@ -237,3 +237,13 @@ def test_mode_switch_at_run_time_and_bad_reference(processes, ros_node) -> None:
                            for s in probe.statuses for kv in s.values), 10.0,
                "manual mode in the diagnostics")
     assert proc.poll() is None
+
+
+@pytest.mark.graph
+def test_unknown_controller_or_gain_stops_with_a_clear_error(processes) -> None:
+    for name, params, needle in (("lqr", ["controller:=lqr"], "known: ftsmc, nftsmc"),
+                                 ("gain", ["controller:=smc", "gain_overrides:=\"{bogus: 1}\""],
+                                  "bogus")):
+        proc = _start(processes, "vehicle:=vectored8", *params)
+        assert proc.wait(30.0) == 2, name
+        assert needle in processes.log("controller"), processes.log("controller")
