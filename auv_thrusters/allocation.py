@@ -159,13 +159,14 @@ def _box_qp(
         m = len(free)
         multiplier = None
         if m:
-            grad_free = (h[free] @ x - g[free])
+            grad = h @ x - g
             if a is None:
-                step = _solve_spd(h.take(free, 0).take(free, 1), -grad_free).tolist()
+                index = np.array(free, dtype=np.intp)
+                step = _solve_spd(h.take(index, 0).take(index, 1), -grad[index]).tolist()
             else:
-                index = free + tail
+                index = np.array(free + tail, dtype=np.intp)
                 rhs = np.zeros(m + k_eq)
-                rhs[:m] = -grad_free
+                rhs[:m] = -grad[index[:m]]
                 solution = _solve_general(kkt.take(index, 0).take(index, 1), rhs)
                 step = solution[:m].tolist()
                 multiplier = -solution[m:]
@@ -223,7 +224,7 @@ def _start_status(working_set: Sequence[int] | None, x: list[float], lo: list[fl
     for i, s in enumerate(working_set):
         if (s < 0 and x[i] <= lo[i]) or (s > 0 and x[i] >= hi[i]):
             status[i] = -1 if s < 0 else 1
-    if a is not None:
+    if a is not None and any(status):  # A alone has full row rank (an orthonormal basis)
         rows = a.shape[0]
         for i in reversed(range(n)):
             free = [j for j in range(n) if status[j] == 0]
@@ -353,6 +354,15 @@ class Allocator:
         w = self.weights[active]
         inv_sqrt_w = 1.0 / np.sqrt(w)
         pinv = inv_sqrt_w[:, None] * np.linalg.pinv(b * inv_sqrt_w[None, :])
+        # Weighted minimum-norm solution of each prefix of levels (all but the last):
+        # when it is inside the bounds those levels are met exactly and the bounded
+        # solution starts at the first level after them.
+        prefixes = []
+        for k in range(len(self.levels) - 1):
+            rows = np.concatenate(self.levels[: k + 1])
+            b_p = b[rows]
+            prefixes.append((rows, b_p, inv_sqrt_w[:, None] * np.linalg.pinv(
+                b_p * inv_sqrt_w[None, :])))
         stages = []
         for k, rows in enumerate(self.levels):
             b_r = b[rows]
@@ -367,6 +377,7 @@ class Allocator:
         self._b = b
         self._pinv = pinv
         self._stages = tuple(stages)
+        self._prefixes = tuple(prefixes)
         self._previous[~active] = 0.0
 
     def reset(self, thrusts: ArrayLike | None = None) -> None:
@@ -411,9 +422,8 @@ class Allocator:
         iterations = 0
         bounded = not (inside and exact)
         if bounded:
-            u = np.clip(np.zeros_like(u), lo, hi)
-            status = None
-            for rows, hessian, b_r_t, kept in self._stages:
+            u, first, status = self._start(request, lo, hi, tolerance)
+            for rows, hessian, b_r_t, kept in self._stages[first:]:
                 if float(np.max(np.abs(b_r_t.T @ u - request[rows]))) <= tolerance:
                     continue  # this level is already met: nothing to improve
                 u, its, status = _box_qp(hessian, b_r_t @ request[rows], lo, hi, u, kept,
@@ -427,6 +437,27 @@ class Allocator:
             self._previous = thrusts.copy()
         saturated = bounded and float(np.max(np.abs(error))) > tolerance
         return Allocation(thrusts, achieved, error, bounded, saturated, iterations)
+
+    def _start(self, request: FloatArray, lo: FloatArray, hi: FloatArray, tolerance: float
+               ) -> tuple[FloatArray, int, list[int] | None]:
+        """Start point, first level and start working set of the bounded solution.
+
+        The longest prefix of levels whose weighted minimum-norm solution lies inside
+        the bounds is met exactly by it (error zero, so optimal for those levels) and
+        the solution starts at the next level. Otherwise level 0 starts from the first
+        level's minimum-norm solution clipped into the bounds, with the clipped
+        thrusters as its working set (bounds alone are always independent).
+        """
+        u = np.zeros(lo.shape[0])
+        for k in reversed(range(len(self._prefixes))):
+            rows, b_p, pinv = self._prefixes[k]
+            u = pinv @ request[rows]
+            if (np.all(u >= lo) and np.all(u <= hi)
+                    and float(np.max(np.abs(b_p @ u - request[rows]))) <= tolerance):
+                return u, k + 1, None
+        x = np.clip(u, lo, hi)
+        status = [-1 if x[i] <= lo[i] else (1 if x[i] >= hi[i] else 0) for i in range(x.size)]
+        return x, 0, status
 
     def clipped_pseudo_inverse(self, tau: ArrayLike) -> FloatArray:
         """Baseline for comparisons: weighted pseudo-inverse thrusts clipped to the bounds.
