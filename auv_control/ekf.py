@@ -1,6 +1,6 @@
 """Error-state (multiplicative) EKF: IMU prediction, DVL, depth and position-fix updates.
 
-Pure numpy/scipy. The nominal state is integrated with the IMU; a 16-element
+Pure numpy/scipy. The nominal state is integrated with the IMU; a 17-element
 error state carries the covariance (Sola 2017, *Quaternion kinematics for the
 error-state Kalman filter*, arXiv:1711.02508, sections 5 and 6, local attitude
 error). Paper 001 (section 5) fuses an IMU, a DVL and a depth sensor with an
@@ -9,8 +9,11 @@ estimates that bias as a state whose prior is the calibrated value.
 
 Nominal state: ``p`` (NED position, m), ``v`` (NED velocity, m/s), ``q``
 (``[w, x, y, z]``, body FRD -> NED), gyro bias ``b_g`` (rad/s), accelerometer
-bias ``b_a`` (m/s^2) and depth-sensor bias ``b_d`` (m). Error state
-``dx = [dp, dv, dtheta, db_g, db_a, db_d]`` with ``q_true = q (x) Exp(dtheta)``.
+bias ``b_a`` (m/s^2), depth-sensor bias ``b_d`` (m) and DVL scale-factor error
+``s`` (dimensionless; constant per run, so it is a state rather than white
+noise: unobservable without position fixes, it makes the position covariance
+grow as the scale error makes the position drift). Error state
+``dx = [dp, dv, dtheta, db_g, db_a, db_d, ds]`` with ``q_true = q (x) Exp(dtheta)``.
 
 Prediction over ``dt`` with the mean of two consecutive IMU samples
 ``omega = gyro - b_g``, ``f = accel - b_a`` (Sola eqs. 260 and 269)::
@@ -21,12 +24,14 @@ Prediction over ``dt`` with the mean of two consecutive IMU samples
     F  = I + dt [[0, I, 0, 0, 0, 0],
                  [0, 0, -R [f]x, 0, -R, 0],
                  [0, 0, -[omega]x, -I, 0, 0], 0 ...]
-    P+ = F P F^T + Q,  Q = diag(s_a^2 dt^3/3, s_a^2 dt, s_g^2 dt, s_bg^2 dt, s_ba^2 dt, s_bd^2 dt)
+    P+ = F P F^T + Q,  Q = diag(s_a^2 dt^3/3, s_a^2 dt, s_g^2 dt, s_bg^2 dt, s_ba^2 dt,
+                                s_bd^2 dt, s_s^2 dt)
 
 Measurements (``C`` DVL mounting, ``r`` lever arms, FRD)::
 
-    DVL       h = C^T (R^T v + omega x r_dvl)
-              H_v = C^T R^T,  H_theta = C^T [R^T v]x,  H_bg = C^T [r_dvl]x
+    DVL       h = (1 + s) C^T (R^T v + omega x r_dvl)
+              H_v = (1 + s) C^T R^T,  H_theta = (1 + s) C^T [R^T v]x,
+              H_bg = (1 + s) C^T [r_dvl]x,  H_s = C^T (R^T v + omega x r_dvl)
     depth     h = p_z + (R r_p)_z + b_d          (from (P - P_atm) / (rho g))
               H_pz = 1,  H_theta = -(R [r_p]x)_z,  H_bd = 1
     position  h = p + v (t_m - t)                 (fix at the body origin)
@@ -35,7 +40,7 @@ Each update gates the innovation ``y`` by its Mahalanobis distance
 ``y^T S^-1 y <= chi2_ppf(gate_probability, dim y)``, updates the covariance in
 Joseph form ``P = (I - K H) P (I - K H)^T + K R K^T`` (Bucy & Joseph 1968),
 injects the error into the nominal state and resets it with
-``G = blockdiag(I, I, I - [dtheta / 2]x, I, I, 1)`` (Sola eq. 287).
+``G = blockdiag(I, I, I - [dtheta / 2]x, I, I, 1, 1)`` (Sola eq. 287).
 
 Late and out-of-order measurements: every input is kept, time-sorted, in a log
 covering ``buffer_seconds`` together with the filter state after it. A
@@ -76,13 +81,14 @@ from auv_dynamics.vehicle import GRAVITY, Vehicle
 FloatArray = NDArray[np.float64]
 
 # error-state indices
-ERROR_STATE_SIZE = 16
+ERROR_STATE_SIZE = 17
 DP = slice(0, 3)
 DV = slice(3, 6)
 DTHETA = slice(6, 9)
 DBG = slice(9, 12)
 DBA = slice(12, 15)
 DBD = 15
+DSF = 16
 #: error-state indices of position, velocity and attitude (the NEES dimensions)
 PVA = slice(0, 9)
 
@@ -113,7 +119,8 @@ class EkfParams:
     initial_accel_bias_std: float = 4.9e-3  #: m/s^2
     initial_depth_bias_std: float = 0.01  #: m
     depth_bias: float = 0.0  #: m, calibrated depth-sensor bias (prior mean)
-    dvl_scale_factor_std: float = 0.001  #: added to the DVL variance as (s |v|)^2
+    dvl_scale_factor_std: float = 0.001  #: prior std of the DVL scale-factor error
+    dvl_scale_factor_random_walk: float = 0.0  #: 1/sqrt(s)
     dvl_lever_arm: tuple[float, float, float] = (0.0, 0.0, 0.0)  #: m, FRD
     dvl_mounting_rpy_deg: tuple[float, float, float] = (0.0, 0.0, 0.0)  #: deg
     pressure_lever_arm: tuple[float, float, float] = (0.0, 0.0, 0.0)  #: m, FRD
@@ -181,11 +188,12 @@ class EkfParams:
             raise EkfConfigError("EKF parameter 'max_consecutive_rejections' must be >= 1")
 
     def initial_covariance(self) -> FloatArray:
-        """Diagonal 16x16 ``P0`` of the ``initial_*`` standard deviations."""
+        """Diagonal 17x17 ``P0`` of the ``initial_*`` and DVL scale-factor deviations."""
         std = np.concatenate([
             np.full(3, self.initial_position_std), np.full(3, self.initial_velocity_std),
             np.radians(self.initial_attitude_std_deg), np.full(3, self.initial_gyro_bias_std),
-            np.full(3, self.initial_accel_bias_std), [self.initial_depth_bias_std]])
+            np.full(3, self.initial_accel_bias_std), [self.initial_depth_bias_std],
+            [self.dvl_scale_factor_std]])
         return np.diag(std ** 2)
 
 
@@ -198,7 +206,7 @@ _KIND_NAMES = {_KIND_DVL: "dvl", _KIND_DEPTH: "depth", _KIND_POSITION: "position
 @dataclass
 class _Snapshot:
     t_ns: int
-    x: FloatArray  # nominal [p v q bg ba bd] (17,)
+    x: FloatArray  # nominal [p v q bg ba bd s] (18,)
     P: FloatArray  # noqa: N815
     imu: tuple[int, FloatArray, FloatArray] | None
     counts: FloatArray
@@ -285,7 +293,7 @@ class ErrorStateEkf:
         ----------
         t : time of the initial estimate, s.
         p_ned, q, v_ned : position NED (m), attitude ``[w, x, y, z]``, velocity NED (m/s).
-        P0 : 16x16 error covariance, or its diagonal (16,); None takes
+        P0 : 17x17 error covariance, or its diagonal (17,); None takes
             :meth:`EkfParams.initial_covariance`. Biases start at zero, the
             depth bias at ``params.depth_bias``.
         """
@@ -307,7 +315,7 @@ class ErrorStateEkf:
             raise EkfInputError(f"initial attitude: {exc}") from exc
         x = np.concatenate([_finite_vector(p_ned, 3, "initial position"),
                             _finite_vector(v_ned, 3, "initial velocity"), q_unit,
-                            np.zeros(6), [self.params.depth_bias]])
+                            np.zeros(6), [self.params.depth_bias, 0.0]])
         if not math.isfinite(t):
             raise EkfInputError(f"initial time must be finite, got {t}")
         t_ns = round(t * NANOSECONDS)
@@ -369,14 +377,14 @@ class ErrorStateEkf:
         return np.concatenate([x[0:3], q, rot.T @ x[3:6], omega])
 
     def nominal(self) -> dict[str, FloatArray]:
-        """Named copy of the nominal state (p, v_ned, q, gyro_bias, accel_bias, depth_bias)."""
+        """Named copy of the nominal state (p, v_ned, q, biases, DVL scale factor)."""
         x = self._current().x
         return {"p": x[0:3].copy(), "v_ned": x[3:6].copy(), "q": x[6:10].copy(),
                 "gyro_bias": x[10:13].copy(), "accel_bias": x[13:16].copy(),
-                "depth_bias": np.array(x[16])}
+                "depth_bias": np.array(x[16]), "dvl_scale_factor": np.array(x[17])}
 
     def covariance(self) -> FloatArray:
-        """Error-state covariance (16x16 copy), order ``[dp, dv, dtheta, db_g, db_a, db_d]``."""
+        """Error-state covariance (17x17 copy), ``[dp, dv, dtheta, db_g, db_a, db_d, ds]``."""
         return self._current().P.copy()
 
     def pose_covariance_ned(self) -> FloatArray:
@@ -544,7 +552,8 @@ class ErrorStateEkf:
             np.full(3, sa2 * dt ** 3 / 3.0), np.full(3, sa2 * dt),
             np.full(3, p.gyro_noise_density ** 2 * dt),
             np.full(3, p.gyro_bias_random_walk ** 2 * dt),
-            np.full(3, p.accel_bias_random_walk ** 2 * dt), [p.depth_bias_random_walk ** 2 * dt]])
+            np.full(3, p.accel_bias_random_walk ** 2 * dt), [p.depth_bias_random_walk ** 2 * dt],
+            [p.dvl_scale_factor_random_walk ** 2 * dt]])
         if len(self._q_cache) < 64:
             self._q_cache[dt] = qd
         return qd
@@ -560,14 +569,14 @@ class ErrorStateEkf:
         omega = gyro - x[10:13]
         v_body = rot.T @ x[3:6]
         ct = self._dvl_c.T
-        predicted = ct @ (v_body + _cross(omega, self._dvl_r))
+        unscaled = ct @ (v_body + _cross(omega, self._dvl_r))
+        gain = 1.0 + x[17]
         h = np.zeros((3, ERROR_STATE_SIZE))
-        h[:, DV] = ct @ rot.T
-        h[:, DTHETA] = ct @ _skew(v_body)
-        h[:, DBG] = ct @ self._dvl_r_skew
-        r = np.eye(3) * (var + (self.params.dvl_scale_factor_std * float(np.linalg.norm(v_meas)))
-                         ** 2)
-        self._update(s, 1, v_meas - predicted, h, r)
+        h[:, DV] = (ct @ rot.T) * gain
+        h[:, DTHETA] = (ct @ _skew(v_body)) * gain
+        h[:, DBG] = (ct @ self._dvl_r_skew) * gain
+        h[:, DSF] = unscaled
+        self._update(s, 1, v_meas - gain * unscaled, h, np.eye(3) * var)
 
     def _depth(self, s: _Snapshot, t_ns: int, depth: float, var: float) -> None:
         x = s.x
@@ -614,6 +623,7 @@ class ErrorStateEkf:
         x[6:10] = qn / math.sqrt(float(qn @ qn))
         x[10:16] += dx[9:15]
         x[16] += dx[DBD]
+        x[17] += dx[DSF]
         g = np.eye(ERROR_STATE_SIZE)
         g[DTHETA, DTHETA] = _I3 - _skew(0.5 * dx[DTHETA])
         p_new = g @ p_new @ g.T

@@ -60,7 +60,7 @@ NOISE_PARAMETERS = {
     "gyro_bias_random_walk": "gyro bias random walk, rad/s/sqrt(s)",
     "accel_bias_random_walk": "accelerometer bias random walk, m/s^2/sqrt(s)",
     "depth_bias": "calibrated depth-sensor bias (prior mean), m",
-    "dvl_scale_factor_std": "DVL scale-factor uncertainty added to its variance, fraction",
+    "dvl_scale_factor_std": "prior std of the DVL scale-factor error (a filter state), fraction",
 }
 
 

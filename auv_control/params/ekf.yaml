@@ -24,4 +24,4 @@
     # gyro_bias_random_walk: 1.0e-7   # rad/s/sqrt(s), gyro bias random walk
     # accel_bias_random_walk: 2.0e-5  # m/s^2/sqrt(s), accelerometer bias random walk
     # depth_bias: 0.3                 # m, calibrated depth-sensor installation bias (prior mean; paper 001: 0.3 m)
-    # dvl_scale_factor_std: 0.001     # DVL scale-factor uncertainty, added to its variance as (s |v|)^2
+    # dvl_scale_factor_std: 0.001     # prior 1 sigma of the DVL scale-factor error (a filter state), fraction
