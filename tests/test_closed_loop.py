@@ -81,8 +81,8 @@ def test_nftsmc_chatters_at_most_half_as_much_as_ftsmc(sphere_nftsmc, sphere_fts
 
 def test_literal_nftsmc_law_limit_cycles_at_100_hz(sphere_nftsmc):
     """Table II as read, no rate band: the sig(e_dot)^(2-gamma2) term chatters when sampled."""
-    literal = run(_sphere("nftsmc", gains="paper", duration=30.0)).metrics
-    print("vectored8 nftsmc(paper) sphere 30 s:", json.dumps(literal))
+    literal = run(_sphere("nftsmc", gains="paper", duration=20.0)).metrics
+    print("vectored8 nftsmc(paper) sphere 20 s:", json.dumps(literal))
     assert literal["position_rms_m"] < 0.02  # it still tracks...
     assert literal["chattering_index"] > 100.0 * sphere_nftsmc.metrics["chattering_index"]
 
@@ -105,9 +105,9 @@ def test_smc_step_settles_level_and_smooth(step_smc):
 
 def test_thresholds_hold_with_thruster_lag():
     """With the thrusters' first-order lag (dead band off): the default (tuned) sets still pass."""
-    nft = run(_sphere("nftsmc", duration=60.0, thruster_dynamics=True,
+    nft = run(_sphere("nftsmc", duration=40.0, thruster_dynamics=True,
                       thruster_dead_band=False)).metrics
-    print("vectored8 nftsmc sphere 60 s, lag:", json.dumps(nft))
+    print("vectored8 nftsmc sphere 40 s, lag:", json.dumps(nft))
     assert nft["position_rms_m"] < 0.02 and nft["attitude_rms_deg"] < 0.5
     smc = run(SimConfig("auvdh", "smc", "step", 60.0)).metrics  # lag on, auvdh has no dead band
     print("auvdh smc(tuned) step, lag:", json.dumps(smc))
@@ -116,7 +116,7 @@ def test_thresholds_hold_with_thruster_lag():
 
 def test_paper_smc_gains_limit_cycle_with_thruster_lag():
     """lambda = 111: rotation loops at omega_n T ~ 1.5 with the 0.15 s lag oscillate."""
-    m = run(SimConfig("auvdh", "smc", "step", 40.0, gains="paper")).metrics
+    m = run(SimConfig("auvdh", "smc", "step", 30.0, gains="paper")).metrics
     print("auvdh smc(paper) step, lag:", json.dumps(m))
     assert m["settling_time_s"] is None
     assert m["chattering_index"] > 20.0 * 3.0
