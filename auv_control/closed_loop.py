@@ -66,7 +66,8 @@ class SimConfig:
     current_ned : constant ocean current in NED, m/s.
     model_mismatch : factors on the controller's model terms, e.g. ``{"M": 1.2}``.
     allocator : allocate to thrusters with saturation; False = ideal actuation.
-    thruster_dynamics : thrusters follow their command with their time constant.
+    thruster_dynamics : thrusters follow their command with their time constant (ignored,
+        and set False, with ``allocator=False``: there are no thrusters to lag).
     tether : ``off``, ``surrogate`` (trained network) or ``bvp`` (catenary solve).
     nav : ``ground_truth`` or ``ekf`` (controller fed by the navigation filter).
     metrics_from : start of the scored window, s.
