@@ -40,6 +40,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.linalg.lapack import dgesv as _dgesv
 from scipy.linalg.lapack import dposv as _dposv
+from scipy.linalg.lapack import dpotrf as _dpotrf
 
 from auv_dynamics.vehicle import Vehicle
 from auv_thrusters.configuration import configuration_matrix, thrust_bounds, thruster_indices
@@ -228,10 +229,20 @@ def _start_status(working_set: Sequence[int] | None, x: list[float], lo: list[fl
         rows = a.shape[0]
         for i in reversed(range(n)):
             free = [j for j in range(n) if status[j] == 0]
-            if len(free) >= rows and np.linalg.matrix_rank(a[:, free]) == rows:
+            if len(free) >= rows and _full_row_rank(a[:, free]):
                 break
             status[i] = 0
     return status
+
+
+def _full_row_rank(a: FloatArray) -> bool:
+    """Whether the rows of the small matrix ``a`` are independent (Cholesky of ``a a^T``)."""
+    gram = a @ a.T
+    factor, info = _dpotrf(gram, lower=1)
+    if info != 0:
+        return False
+    pivots = np.diag(factor) ** 2
+    return bool(pivots.min() > 1e-10 * max(float(np.max(np.diag(gram))), 1e-300))
 
 
 def _solve_spd(a: FloatArray, b: FloatArray) -> FloatArray:

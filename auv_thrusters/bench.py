@@ -11,6 +11,7 @@ least-squares problem of the same size. Target: <= 200 us per saturated call.
 from __future__ import annotations
 
 import argparse
+import os
 import time
 from collections.abc import Callable, Sequence
 
@@ -28,15 +29,15 @@ from auv_thrusters.configuration import (
 )
 
 
-def _time_calls(call: Callable[[np.ndarray], object], requests: np.ndarray, repeat: int
-                ) -> np.ndarray:
+def _time_calls(call: Callable[[np.ndarray], object], requests: np.ndarray, repeat: int,
+                clock: Callable[[], int] = time.perf_counter_ns) -> np.ndarray:
     """Per-call times in microseconds (best of ``repeat`` passes for each request)."""
     best = np.full(len(requests), np.inf)
     for _ in range(repeat):
         for i, tau in enumerate(requests):
-            start = time.perf_counter_ns()
+            start = clock()
             call(tau)
-            best[i] = min(best[i], (time.perf_counter_ns() - start) * 1e-3)
+            best[i] = min(best[i], (clock() - start) * 1e-3)
     return best
 
 
@@ -71,13 +72,15 @@ def bench_vehicle(name: str, number: int, repeat: int, seed: int) -> None:
         bounded = np.mean([r.bounded for r in results])
         iterations = np.array([r.iterations for r in results])
         times = _time_calls(allocator.allocate, requests, repeat)
-        print(f"   {label:17s} {_summary(times)}  (bounded {100 * bounded:3.0f} %, "
+        cpu = _time_calls(allocator.allocate, requests, repeat, time.thread_time_ns)
+        print(f"   {label:17s} wall {_summary(times)}")
+        print(f"   {'':17s} cpu  {_summary(cpu)}  (bounded {100 * bounded:3.0f} %, "
               f"iterations mean {iterations.mean():.1f} max {iterations.max()})")
     sqrt_w = np.ones(b.shape[1])
     lsq_times = _time_calls(
         lambda tau: lsq_linear(b * sqrt_w, tau, bounds=(lo, hi), method="bvls"),
         saturated[: max(1, number // 4)], 1)
-    print(f"   scipy lsq_linear (one level, bvls) {_summary(lsq_times)}")
+    print(f"   lsq_linear (1 level) wall {_summary(lsq_times)}")
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -91,7 +94,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parser.parse_args(argv)
     if args.number < 1 or args.repeat < 1:
         parser.error("--number and --repeat must be positive")
-    print("Thrust allocation benchmark (time per Allocator.allocate call, wall clock)")
+    print("Thrust allocation benchmark: time per Allocator.allocate call, wall clock and "
+          "this thread's CPU time\n(the CPU figure excludes time the scheduler gives to other "
+          f"processes; load average now {os.getloadavg()[0]:.2f})")
     for name in args.vehicle or shipped_vehicles():
         bench_vehicle(name, args.number, args.repeat, args.seed)
     return 0
