@@ -26,8 +26,11 @@ WEIGHTS_FILE = "surrogate_weights.npz"
 OUTSIDE_POLICIES = ("solver", "clamp")
 #: Network input/output coordinates. ``cylindrical`` (default): inputs
 #: ``(rho, z, d)`` = horizontal distance, depth and chord of the end point, outputs
-#: ``(F_rho, F_z)``, the force in the vertical plane through anchor and vehicle
-#: (the lateral component is zero by the cable's axial symmetry). ``cartesian``:
+#: ``(F_rho d / rho, F_z)``: the force in the vertical plane through anchor and
+#: vehicle (the lateral component is zero by the cable's axial symmetry), its
+#: radial part divided by the chord's ``sin = rho / d`` so that the horizontal
+#: force ``g (x, y) / d`` is smooth and exactly zero on the vertical through the
+#: anchor. ``cartesian``:
 #: the paper's literal ``(x, y, z) -> (F_x, F_y, F_z)``.
 FEATURES = ("cylindrical", "cartesian")
 
@@ -165,8 +168,7 @@ class TetherSurrogate:
             feats = pts
         out = np.tanh(feats @ self._a_mat.T + self._a_vec) @ self._b_mat.T + self._b_vec
         if self._cylindrical:
-            safe = np.where(rho > 1e-9, rho, 1.0)
-            scale = np.where(rho > 1e-9, out[:, 0] / safe, 0.0)
+            scale = out[:, 0] / np.maximum(feats[:, 2], 1e-12)
             out = np.column_stack([scale * pts[:, 0], scale * pts[:, 1], out[:, 1]])
         return out.reshape(r.shape)
 
@@ -174,12 +176,10 @@ class TetherSurrogate:
         if not self._cylindrical:
             return self._b_mat @ np.tanh(self._a_mat @ r + self._a_vec) + self._b_vec
         rho = np.sqrt(r[0] * r[0] + r[1] * r[1])
-        f_rho, f_z = self._b_mat @ np.tanh(
-            self._a_mat @ np.array([rho, r[2], np.sqrt(rho * rho + r[2] * r[2])])
-            + self._a_vec) + self._b_vec
-        if rho <= 1e-9:
-            return np.array([0.0, 0.0, f_z])
-        k = f_rho / rho
+        d = np.sqrt(rho * rho + r[2] * r[2])
+        g, f_z = self._b_mat @ np.tanh(self._a_mat @ np.array([rho, r[2], d])
+                                       + self._a_vec) + self._b_vec
+        k = g / d
         return np.array([k * r[0], k * r[1], f_z])
 
     def force_relative(self, relative_end: ArrayLike) -> FloatArray:

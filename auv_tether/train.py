@@ -64,11 +64,12 @@ def _uniform_cylinder(rng: np.random.Generator, n: int, radius: float, z_min: fl
 
 def sample_points(envelope: Envelope, n: int, rng: np.random.Generator, *,
                   length: float) -> FloatArray:
-    """End points in the envelope: 40 % uniform, 30 % working volume, 30 % taut shell.
+    """End points in the envelope: 35 % uniform, 25 % working volume, 10 % near the
+    anchor (``|r| <= 5`` m, where the vehicle starts), 30 % taut shell.
 
     The taut shell is ``0.9 L <= |r| <= max_distance``, where the force grows fastest.
     """
-    counts = [int(round(0.4 * n)), int(round(0.3 * n))]
+    counts = [int(round(f * n)) for f in (0.35, 0.25, 0.10)]
     counts.append(n - sum(counts))
     out = []
     wv = WORKING_VOLUME
@@ -76,6 +77,7 @@ def sample_points(envelope: Envelope, n: int, rng: np.random.Generator, *,
         lambda m: _uniform_cylinder(rng, m, envelope.horizontal_radius, envelope.z_min,
                                     envelope.z_max),
         lambda m: _uniform_cylinder(rng, m, wv["horizontal_radius"], wv["z_min"], wv["z_max"]),
+        lambda m: _shell(rng, m, envelope.min_distance, 5.0, cos_min=-0.2),
         lambda m: _shell(rng, m, 0.9 * length, envelope.max_distance),
     ]
     for count, gen in zip(counts, generators, strict=True):
@@ -88,9 +90,11 @@ def sample_points(envelope: Envelope, n: int, rng: np.random.Generator, *,
     return pts[rng.permutation(n)]
 
 
-def _shell(rng: np.random.Generator, n: int, d_min: float, d_max: float) -> FloatArray:
+def _shell(rng: np.random.Generator, n: int, d_min: float, d_max: float, *,
+           cos_min: float = 0.5) -> FloatArray:
+    """Points with chord in [d_min, d_max], polar angle from straight down <= acos(cos_min)."""
     d = rng.uniform(d_min, d_max, n)
-    cos_t = rng.uniform(0.5, 1.0, n)  # within 60 deg of straight down
+    cos_t = rng.uniform(cos_min, 1.0, n)
     sin_t = np.sqrt(1.0 - cos_t**2)
     phi = rng.uniform(-np.pi, np.pi, n)
     return np.column_stack([d * sin_t * np.cos(phi), d * sin_t * np.sin(phi), d * cos_t])
@@ -175,13 +179,19 @@ def network_inputs(relative_end: FloatArray, features: str) -> FloatArray:
 
 
 def network_targets(relative_end: FloatArray, force: FloatArray, features: str) -> FloatArray:
-    """Network targets: ``(F_rho, F_z)`` (radial and vertical force) or ``(F_x, F_y, F_z)``."""
+    """Network targets: ``(F_rho d / rho, F_z)`` (see ``FEATURES``) or ``(F_x, F_y, F_z)``.
+
+    Cylindrical targets need ``rho > 0``; the samplers never return ``rho = 0``.
+    """
     if features == "cartesian":
         return np.asarray(force, dtype=float)
     x = np.asarray(relative_end, dtype=float)
     rho = np.hypot(x[:, 0], x[:, 1])
-    e_h = np.where(rho[:, None] > 1e-9, x[:, :2] / np.maximum(rho, 1e-300)[:, None], 0.0)
-    return np.column_stack([np.sum(force[:, :2] * e_h, axis=1), force[:, 2]])
+    if np.any(rho <= 0.0):
+        raise ValueError("cylindrical targets need end points off the anchor's vertical")
+    d = np.linalg.norm(x, axis=1)
+    f_rho = np.sum(force[:, :2] * x[:, :2], axis=1) / rho
+    return np.column_stack([f_rho * d / rho, force[:, 2]])
 
 
 def _scalings(x: FloatArray, y: FloatArray):
