@@ -161,8 +161,10 @@ class TrajectoryNode(Node):
     def _now_ns(self) -> int:
         return self.get_clock().now().nanoseconds
 
-    def _publish_plan(self, trajectory: Trajectory, label: str) -> None:
-        start_ns = self._now_ns()
+    def _publish_plan(self, trajectory: Trajectory, label: str,
+                      start_ns: int | None = None) -> None:
+        """Publish ``trajectory`` starting at ``start_ns`` (default: now) on the node clock."""
+        start_ns = self._now_ns() if start_ns is None else start_ns
         msg = convert.trajectory_to_msg(trajectory, convert.stamp_from_nanoseconds(start_ns),
                                         dt=self.publish_dt, max_points=self.max_points)
         self.plan, self.plan_start_ns, self.plan_label = trajectory, start_ns, label
@@ -170,10 +172,11 @@ class TrajectoryNode(Node):
         self.pub_reference.publish(msg)
         self.diag.report(OK, f"published {label} plan", self._values(points=len(msg.points)))
 
-    def _current_sample(self) -> ReferenceSample:
+    def _sample_at(self, now_ns: int) -> ReferenceSample:
+        """The current plan's sample at node-clock time ``now_ns`` (the start of a re-plan)."""
         if self.plan is None:
             raise CommandError("no plan yet (waiting for the first odometry message)")
-        return self.plan.sample(max(0.0, (self._now_ns() - self.plan_start_ns) * 1e-9))
+        return self.plan.sample(max(0.0, (now_ns - self.plan_start_ns) * 1e-9))
 
     def _reject(self, topic: str, reason: str, level: int = WARN) -> None:
         self.rejected += 1
@@ -192,21 +195,23 @@ class TrajectoryNode(Node):
         try:
             _, position, quaternion = convert.pose_stamped_from_msg(msg, "setpoint")
             check_depth(position, self.vehicle.limits, what="setpoint")
-            trajectory = goto_from(self._current_sample(), Pose(position, quaternion),
+            now_ns = self._now_ns()
+            trajectory = goto_from(self._sample_at(now_ns), Pose(position, quaternion),
                                    self.vehicle)
         except COMMAND_ERRORS as exc:
             self._reject("setpoint", str(exc))
             return
-        self._publish_plan(trajectory, "setpoint goto")
+        self._publish_plan(trajectory, "setpoint goto", now_ns)
 
     def _on_waypoints(self, msg: Path) -> None:
         try:
             poses = self._path_poses(msg)
-            trajectory = waypoints_from(self._current_sample(), poses, self.vehicle)
+            now_ns = self._now_ns()
+            trajectory = waypoints_from(self._sample_at(now_ns), poses, self.vehicle)
         except COMMAND_ERRORS as exc:
             self._reject("waypoints", str(exc))
             return
-        self._publish_plan(trajectory, f"waypoints ({len(poses)} poses)")
+        self._publish_plan(trajectory, f"waypoints ({len(poses)} poses)", now_ns)
 
     def _path_poses(self, msg: Path) -> list[Pose]:
         if msg.header.frame_id != convert.WORLD_FRAME:

@@ -233,13 +233,15 @@ def test_node_publishes_latched_plan_and_replans(processes, ros_node) -> None:
         path.poses.append(pose)
     probe.send(probe.waypoints, path, lambda: len(probe.plans) >= 3, "a plan for the path")
     plan = probe.plans[2]
-    # the path plan continues the setpoint plan where it was (position and velocity)
+    # the path plan continues the setpoint plan where it was (position and velocity); the
+    # published setpoint plan is interpolated between points 0.1 s apart, hence the tolerances
+    # (a dt^2 / 8 and jerk dt^2 / 8 for this move)
     setpoint_start, setpoint_plan = convert.trajectory_from_msg(probe.plans[1])
     path_start, path_plan = convert.trajectory_from_msg(plan)
     was = setpoint_plan.sample((path_start - setpoint_start) * 1e-9)
     now = path_plan.sample(0.0)
     assert_allclose(now.position, was.position, atol=1e-3)
-    assert_allclose(now.velocity, was.velocity, atol=1e-3)
+    assert_allclose(now.velocity, was.velocity, atol=3e-4)
     position, rotation = _end_pose(plan)
     assert_allclose(position, [0.0, 0.0, -2.0], atol=1e-9)
     assert _same_rotation(rotation, _yaw_enu(0.0))
