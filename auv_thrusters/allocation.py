@@ -4,7 +4,8 @@ A body wrench request ``tau`` (FRD, N and N m) is mapped to thrusts ``u`` (N) wi
 the configuration matrix ``B`` (:func:`auv_thrusters.configuration_matrix`,
 ``tau = B u``, paper 001 eq. 6, paper 000 eq. 7):
 
-1. **Feasible request**: the weighted minimum-norm solution (Fossen 2021, eq. 11.37)
+1. **Feasible request**: the weighted minimum-norm solution (the generalised inverse
+   of unconstrained control allocation, Fossen 2021, chapter on thrust allocation)
 
    .. math:: u = W^{-1} B^T (B W^{-1} B^T)^{-1} \\tau = W^{-1/2} (B W^{-1/2})^+ \\tau
 
@@ -98,7 +99,8 @@ def solve_box_qp(
     x0
         Start point, clipped into the box.
     equality
-        ``A`` (k x n) or None: the values ``A x0`` are kept.
+        ``A`` (k x n, independent rows) or None: the values ``A x0`` (``x0`` after
+        clipping) are kept; dependent rows fall back to least-squares steps.
     working_set
         Optional start working set, one entry per variable: -1 fixed on its lower
         bound, +1 on its upper bound, 0 free (a warm start, e.g. the previous

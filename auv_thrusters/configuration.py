@@ -38,8 +38,17 @@ def configuration_matrix(vehicle: Vehicle) -> FloatArray:
     Returns
     -------
     numpy.ndarray
-        ``B`` with column ``i = [d_i; r_i x d_i]`` (Fossen 2021, eq. 11.8; paper
+        ``B`` with column ``i = [d_i; r_i x d_i]`` (force and moment of a unit thrust; paper
         001 eq. 6; paper 000 eq. 7), so that ``tau = B u`` for thrusts ``u`` in N.
+
+    Notes
+    -----
+    Paper 001 eq. 6 as printed (alpha = beta = 45 deg) cannot come from point
+    thrusters in its columns 1-4: a moment column ``r x d`` is orthogonal to ``d``,
+    but the printed moment columns ``m`` have ``m . d = -0.3945, 0.3945, 0.2152,
+    -0.2152``. The auvdh vehicle file places those thrusters at ``r = d x m``, whose
+    moment is the orthogonal projection ``m - (m . d) d`` of the printed column; the
+    force rows and columns 5-6 are reproduced exactly.
     """
     columns = [np.concatenate([t.direction, np.cross(t.position, t.direction)])
                for t in vehicle.thrusters]
