@@ -343,6 +343,7 @@ def test_node_with_sim_time_stamps_plans_on_the_clock(processes, ros_node) -> No
     assert convert.stamp_to_seconds(probe.plans[-1].header.stamp) == pytest.approx(100.0)
 
 
+@pytest.mark.graph
 def test_bad_scenario_exits_with_a_clear_error(processes) -> None:
     from rosgraph import executable, wait_until
 
