@@ -109,7 +109,7 @@ def test_default_priority_roll_pitch_then_heave_then_rest():
 
 def levels_reference(b, lo, hi, tau, levels):
     """Independent lexicographic solution: SLSQP level by level with equality constraints."""
-    u = np.zeros(b.shape[1])
+    u = np.clip(np.zeros(b.shape[1]), lo, hi)
     constraints = []
     errors = []
     for rows in levels:
@@ -131,10 +131,14 @@ def levels_reference(b, lo, hi, tau, levels):
     return np.array(errors)
 
 
-def test_levels_match_an_independent_solver(vehicle):
-    allocator = Allocator(vehicle)
+@pytest.mark.parametrize("failed", [(), ("t2",)])
+def test_levels_match_an_independent_solver(vehicle, failed):
+    allocator = Allocator(vehicle, failed=failed)
     b = configuration_matrix(vehicle)
     lo, hi = thrust_bounds(vehicle)
+    for name in failed:  # the reference holds a failed thruster at zero by its bounds
+        i = vehicle.thruster_names.index(name)
+        lo[i] = hi[i] = 0.0
     checked = 0
     for tau in random_wrenches(vehicle, 40, seed=23):
         result = allocator.solve(tau)
