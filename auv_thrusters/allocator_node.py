@@ -171,7 +171,11 @@ class AllocatorNode(Node):
             self._reject(str(exc))
             return
         now_ns = self._now_ns()
-        result = self.allocator.solve(tau, dt=self._interval(stamp_ns, now_ns))
+        try:
+            result = self.allocator.solve(tau, dt=self._interval(stamp_ns, now_ns))
+        except ValueError as exc:
+            self._reject(str(exc))
+            return
         self.last_stamp_ns, self.last_receipt_ns = stamp_ns, now_ns
         self._publish(msg.header.stamp, result.thrusts, result.tau_achieved)
         self.counts["wrench"] += 1
