@@ -38,13 +38,15 @@ ftsmc:
 smc:
   default_set: default
   default:                    # not from a paper (paper 001's gains are for the 135 kg auvdh); eq. 23 with
-    # per-axis gains from the rule k_s / phi = k_sd = M_ii (diagonal of M_RB + M_A), k_sv = 0, so that
-    # inside the boundary layer e_ddot + 2 e_dot + e = 0 (critically damped, 1 rad/s) on every axis
-    lambda: 1.0                                        # surface bandwidth lambda in s = e_dot + lambda e, 1/s
-    phi: 0.5                                           # boundary-layer thickness Phi (eq. 22), units of s (m/s, rad/s)
-    k_s: [11.72, 15.32, 16.26, 0.081, 0.081, 0.14]     # k_s (K_sp), switching gain on sat(s/Phi), N (N m)
+    # per-axis gains from the rule lambda = omega, k_s / phi = k_sd = omega M_ii (M_ii: diagonal of
+    # M_RB + M_A), k_sv = 0, so that inside the boundary layer e_ddot + 2 omega e_dot + omega^2 e = 0
+    # (critically damped), omega = 1 rad/s in translation and 4 rad/s in rotation (thruster lag 0.1 s:
+    # omega T = 0.4); phi is wider in rotation so the switching term can hold a current's Munk moment
+    lambda: [1, 1, 1, 4, 4, 4]                         # surface bandwidth lambda in s = e_dot + lambda e, 1/s
+    phi: [0.5, 0.5, 0.5, 2, 2, 2]                      # boundary-layer thickness Phi (eq. 22), units of s (m/s, rad/s)
+    k_s: [11.72, 15.32, 16.26, 1.296, 1.296, 2.24]     # k_s (K_sp), switching gain on sat(s/Phi), N (N m)
     k_sv: 0.0                                          # k_sv (K_si), proportional gain on s, N s/m (N m s/rad)
-    k_sd: [23.44, 30.64, 32.51, 0.162, 0.162, 0.28]    # k_sd (K_sd), velocity-error damping, N s/m (N m s/rad)
+    k_sd: [23.44, 30.64, 32.51, 0.648, 0.648, 1.12]    # k_sd (K_sd), velocity-error damping, N s/m (N m s/rad)
     wrap_angles: true                                  # wrap the Euler-angle error to [-pi, pi), bool
 
 pid:
