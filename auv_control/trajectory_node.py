@@ -22,7 +22,9 @@ A thin adapter around :mod:`auv_control.trajectories`:
 Bad commands (NaN/inf, a quaternion off unit norm by more than 1e-2 or all
 zero, a depth above the surface or below the vehicle's ``max_depth``, a frame
 other than ``map``, an empty or one-pose path) are refused with a WARN on
-``/diagnostics``; the current plan goes on.
+``/diagnostics``; the current plan goes on. A scenario whose parameters take
+it beyond the vehicle's body velocity/acceleration or depth limits is
+published, with a WARN naming the axes.
 """
 
 from __future__ import annotations
@@ -41,6 +43,7 @@ from auv_control.trajectories import (
     Pose,
     TrajectoryError,
     goto_from,
+    limit_violations,
     make_trajectory,
     scenario_names,
     waypoints_from,
@@ -117,6 +120,10 @@ class TrajectoryNode(Node):
         trajectory = make_trajectory(self.scenario, self.vehicle,
                                      **{**start, **self.scenario_params})
         self._publish_plan(trajectory, self.scenario)
+        problems = limit_violations(trajectory, self.vehicle.limits, step=0.1)
+        if problems:
+            self.diag.report(WARN, f"{self.scenario} plan exceeds the limits of "
+                             f"{self.vehicle.name}: " + "; ".join(problems), self._values())
 
     def _on_odometry(self, msg: Odometry) -> None:
         if self.plan is not None:

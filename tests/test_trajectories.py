@@ -577,3 +577,15 @@ def test_stopping_brings_the_motion_smoothly_to_rest() -> None:
     yaw_rates = [stop.sample(float(t)).velocity[5] for t in np.linspace(0, 4.0, 401)]
     assert_allclose(yaw_rates[0], start.velocity[5])
     assert_allclose(stop.sample(4.0).velocity, 0.0)
+
+
+def test_goto_from_a_reference_far_beyond_the_limits_starts_at_rest() -> None:
+    fast = build("sphere", alpha_rate=0.5)
+    assert limit_violations(fast, V8.limits) != []
+    start = fast.sample(100.0)
+    target = pose_from_yaw([3.0, 0.0, 1.0], 0.0)
+    tr = goto_from(start, target, V8)
+    assert isinstance(tr, Goto)
+    assert_allclose(tr.sample(0.0).position, start.position)
+    assert_allclose(tr.sample(tr.duration).position, target.position, atol=1e-9)
+    assert limit_violations(tr, V8.limits) == []

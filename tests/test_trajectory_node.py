@@ -322,8 +322,12 @@ def test_node_with_sim_time_stamps_plans_on_the_clock(processes, ros_node) -> No
     from rosgraph_msgs.msg import Clock
 
     processes.start("trajectory", [executable("auv-trajectory"), "--ros-args",
-                                   "-p", "use_sim_time:=true"])
+                                   "-p", "use_sim_time:=true", "-p", "scenario:=sphere",
+                                   "-p", "scenario_params:=\"{alpha_rate: 0.5}\""])
     probe = Probe(ros_node)
+    # a sphere at 0.5 rad/s azimuth rate is too fast for the vehicle: published, with a WARN
+    probe.wait(lambda: any("exceeds the limits" in s.message for s in probe.statuses), 30.0,
+               "the limits warning")
     clock = ros_node.create_publisher(Clock, "/clock", 10)
     probe.wait(lambda: len(probe.plans) >= 1, 30.0, "the latched reference")
     probe.wait_matched()

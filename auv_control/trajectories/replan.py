@@ -218,6 +218,8 @@ def goto_from(start: ReferenceSample, target_pose: Pose | tuple[ArrayLike, Array
     If no such move exists (e.g. a turning vehicle whose extrapolated turn
     would put its speed on the sway axis), the motion is first brought to a
     smooth stop (:func:`stopping`, shortest admissible) and a ``goto`` follows.
+    If even that breaks the limits (a reference far beyond them), the move is a
+    ``goto`` from the sample's pose at rest: the one case with a velocity step.
     """
     target = make_pose(*target_pose, name="re-plan target")
     moving = np.max(np.abs(np.concatenate([start.velocity, start.acceleration])))
@@ -234,7 +236,8 @@ def goto_from(start: ReferenceSample, target_pose: Pose | tuple[ArrayLike, Array
     # the motion cannot be bent towards the target within the limits: stop, then go
     stop = _shortest(lambda d: stopping(start, d), limits, v_cap, a_cap, 1.0, range(-8, 30))
     if stop is None:
-        raise TrajectoryError(f"no re-plan keeps {vehicle.name} within its limits")
+        # even a stop breaks the limits (a reference far beyond them): start at rest
+        return goto((start.position, start.quaternion), target, vehicle)
     return Chain([stop, goto(stop.target, target, vehicle)])
 
 
