@@ -607,13 +607,17 @@ class ErrorStateEkf:
         p = s.P
         ph = p @ h.T
         cov_y = h @ ph + r
-        d2 = float(y @ np.linalg.solve(cov_y, y))
+        if len(y) == 1:
+            s_inv = np.array([[1.0 / cov_y[0, 0]]])
+        else:
+            s_inv = np.linalg.inv(cov_y)
+        d2 = float(y @ s_inv @ y)
         if d2 > self._gate[len(y)] and s.streaks[kind] < self.params.max_consecutive_rejections:
             s.counts[index + 3] += 1
             s.streaks[kind] += 1
             return
         s.streaks[kind] = 0
-        gain = np.linalg.solve(cov_y, ph.T).T
+        gain = ph @ s_inv
         ikh = self._eye - gain @ h
         p_new = ikh @ p @ ikh.T + gain @ r @ gain.T
         dx = gain @ y
@@ -621,11 +625,10 @@ class ErrorStateEkf:
         x[0:6] += dx[0:6]
         qn = _multiply(x[6:10], _exp(dx[DTHETA]))
         x[6:10] = qn / math.sqrt(float(qn @ qn))
-        x[10:16] += dx[9:15]
-        x[16] += dx[DBD]
-        x[17] += dx[DSF]
-        g = np.eye(ERROR_STATE_SIZE)
-        g[DTHETA, DTHETA] = _I3 - _skew(0.5 * dx[DTHETA])
-        p_new = g @ p_new @ g.T
+        x[10:18] += dx[9:17]
+        # reset G = blockdiag(I, I, I - [dtheta/2]x, I, ...): only the attitude rows/columns
+        g = _I3 - _skew(0.5 * dx[DTHETA])
+        p_new[DTHETA, :] = g @ p_new[DTHETA, :]
+        p_new[:, DTHETA] = p_new[:, DTHETA] @ g.T
         s.P = 0.5 * (p_new + p_new.T)
         s.counts[index] += 1

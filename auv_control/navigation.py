@@ -214,42 +214,51 @@ class _SurveyGuidance:
 
     def __init__(self, vehicle: Vehicle, plan: SurveyPlan, lookahead: float = 5.0) -> None:
         self.plan = plan
-        self.points = plan.waypoints()
+        self.points = [(float(a), float(b)) for a, b in plan.waypoints()]
         self.leg = 0
         self.lookahead = lookahead
         self.m = np.diag(vehicle.M)
         self.d_lin = vehicle.D_linear
         self.d_quad = vehicle.D_quadratic
         self.net_buoyancy = vehicle.buoyancy - vehicle.weight
+        self.m = [float(c) for c in self.m]
+        self.d_lin = [float(c) for c in self.d_lin]
+        self.d_quad = [float(c) for c in self.d_quad]
+        self._lower = np.array([-140.0, -100.0, -150.0, 0.0, 0.0, -30.0])
+        self._upper = np.array([140.0, 100.0, 150.0, 0.0, 0.0, 30.0])
 
     def cross_track(self, p: FloatArray) -> float:
-        a, b = self.points[self.leg], self.points[self.leg + 1]
-        d = (b - a) / np.linalg.norm(b - a)
-        r = p[0:2] - a
-        return float(d[0] * r[1] - d[1] * r[0])
+        (ax, ay), (bx, by) = self.points[self.leg], self.points[self.leg + 1]
+        length = math.hypot(bx - ax, by - ay)
+        return ((bx - ax) * (p[1] - ay) - (by - ay) * (p[0] - ax)) / length
 
     def wrench(self, x: FloatArray) -> FloatArray:
-        p, q, nu = x[0:3], x[3:7], x[7:13]
+        """Body wrench (FRD) for the navigation state ``x`` (plain floats: a hot path)."""
+        n, e, z = float(x[0]), float(x[1]), float(x[2])
+        qw, qx, qy, qz = (float(c) for c in x[3:7])
+        u, v, w, r = float(x[7]), float(x[8]), float(x[9]), float(x[12])
         while self.leg < len(self.points) - 2:
-            a, b = self.points[self.leg], self.points[self.leg + 1]
-            d = b - a
-            if float((p[0:2] - a) @ d) / float(d @ d) < 1.0:
+            (ax, ay), (bx, by) = self.points[self.leg], self.points[self.leg + 1]
+            dx, dy = bx - ax, by - ay
+            if ((n - ax) * dx + (e - ay) * dy) / (dx * dx + dy * dy) < 1.0:
                 break
             self.leg += 1
-        a, b = self.points[self.leg], self.points[self.leg + 1]
-        course = math.atan2(b[1] - a[1], b[0] - a[0])
-        psi_d = course - math.atan2(self.cross_track(p), self.lookahead)
-        _, _, psi = quat.to_euler(q)
+        (ax, ay), (bx, by) = self.points[self.leg], self.points[self.leg + 1]
+        course = math.atan2(by - ay, bx - ax)
+        psi_d = course - math.atan2(self.cross_track(x), self.lookahead)
+        psi = math.atan2(2 * (qw * qz + qx * qy), 1 - 2 * (qy * qy + qz * qz))
+        w_ned = (2 * (qx * qz - qy * qw) * u + 2 * (qy * qz + qx * qw) * v
+                 + (1 - 2 * (qx * qx + qy * qy)) * w)
         u_d = self.plan.speed
         m, dl, dq = self.m, self.d_lin, self.d_quad
-        w_ned = float(quat.rotate(q, nu[0:3])[2])
-        tau = np.zeros(6)
-        tau[0] = (dl[0] + dq[0] * u_d) * u_d + m[0] * 1.0 * (u_d - nu[0])
-        tau[1] = -m[1] * 1.0 * nu[1]
-        tau[2] = m[2] * (0.16 * (self.plan.depth - p[2]) - 0.72 * w_ned) + self.net_buoyancy
         e_psi = max(-0.8, min(0.8, _wrap(psi_d - psi)))
-        tau[5] = m[5] * (1.5 * e_psi - 2.5 * nu[5])
-        return np.clip(tau, [-140, -100, -150, 0, 0, -30], [140, 100, 150, 0, 0, 30])
+        tau = np.array([
+            (dl[0] + dq[0] * u_d) * u_d + m[0] * 1.0 * (u_d - u),
+            -m[1] * 1.0 * v,
+            m[2] * (0.16 * (self.plan.depth - z) - 0.72 * w_ned) + self.net_buoyancy,
+            0.0, 0.0,
+            m[5] * (1.5 * e_psi - 2.5 * r)])
+        return np.clip(tau, self._lower, self._upper)
 
 
 def simulate_survey(vehicle: Vehicle, plan: SurveyPlan | None = None, *, duration: float = 600.0,

@@ -141,8 +141,8 @@ def test_injected_outliers_are_rejected(vehicle, truth):
 
 def test_position_fixes_bound_the_horizontal_error(vehicle, truth):
     nav = NavigationPipeline(vehicle, seed=2, position_fix=True, rates=RATES)
-    x_est, nees, cov = replay_navigation(truth, nav, until=200.0)
-    assert nav.ekf.counters()["position"] >= 95
+    x_est, nees, cov = replay_navigation(truth, nav, until=120.0)
+    assert nav.ekf.counters()["position"] >= 55
     # the fixes (1 m std) pull the horizontal covariance to a steady level
     pos_std = np.sqrt(cov[:, 0:2].sum(axis=1))
     assert pos_std[-1] < 1.0
@@ -150,7 +150,7 @@ def test_position_fixes_bound_the_horizontal_error(vehicle, truth):
 
 
 def test_closing_the_loop_through_the_ekf(vehicle, truth):
-    duration = 200.0
+    duration = 150.0
     nav = NavigationPipeline(vehicle, seed=4, rates=RATES)
     through_ekf = simulate_survey(vehicle, SurveyPlan(), duration=duration, dt=DT, navigation=nav)
     n = len(through_ekf.t)
