@@ -39,9 +39,10 @@ from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from scipy.linalg.lapack import dgesv as _dgesv
-from scipy.linalg.lapack import dposv as _dposv
+from scipy.linalg.lapack import dgetrf as _dgetrf
+from scipy.linalg.lapack import dgetrs as _dgetrs
 from scipy.linalg.lapack import dpotrf as _dpotrf
+from scipy.linalg.lapack import dpotrs as _dpotrs
 
 from auv_dynamics.vehicle import Vehicle
 from auv_thrusters.configuration import configuration_matrix, thrust_bounds, thruster_indices
@@ -114,35 +115,85 @@ def solve_box_qp(
     tuple
         ``(x, iterations)``, ``x`` a new array inside the box.
     """
-    x, iterations, _ = _box_qp(hessian, gradient, lo, hi, x0, equality, working_set,
-                               max_iterations)
+    solver = _FreeSetSolver(hessian, equality)
+    x, iterations, _ = _box_qp(solver, gradient, lo, hi, x0, working_set, max_iterations)
     return x, iterations
 
 
+class _FreeSetSolver:
+    """Newton steps of one QP ``(H, A)`` on a free set, factorisations cached per free set.
+
+    The KKT matrix of a free set ``F`` does not depend on the gradient, so an allocator
+    that solves the same level again and again factorises each free set only once.
+    """
+
+    def __init__(self, hessian: FloatArray, equality: FloatArray | None) -> None:
+        self.h = np.array(hessian, dtype=float)
+        n = self.h.shape[0]
+        k = 0 if equality is None else int(np.shape(equality)[0])
+        self.a = np.array(equality, dtype=float) if k else None
+        self.k = k
+        if self.a is not None:
+            # Full KKT matrix [[H, A^T], [A, 0]]; a free set takes its rows and columns.
+            self.kkt = np.zeros((n + k, n + k))
+            self.kkt[:n, :n] = self.h
+            self.kkt[:n, n:] = self.a.T
+            self.kkt[n:, :n] = self.a
+            self.tail = list(range(n, n + k))
+        self.cache: dict[tuple[int, ...], tuple] = {}
+
+    def _factor(self, free: list[int]) -> tuple:
+        if self.a is None:
+            index = np.array(free, dtype=np.intp)
+            sub = self.h.take(index, 0).take(index, 1)
+            factor, info = _dpotrf(sub)
+            return index, sub, (factor,) if info == 0 else None
+        index = np.array(free + self.tail, dtype=np.intp)
+        sub = self.kkt.take(index, 0).take(index, 1)
+        lu, piv, info = _dgetrf(sub)
+        pivots = np.abs(np.diag(lu))
+        good = info == 0 and pivots.min() > 1e-13 * max(float(pivots.max()), 1e-300)
+        return index[: len(free)], sub, (lu, piv) if good else None
+
+    def step(self, free: list[int], grad: FloatArray) -> tuple[FloatArray, FloatArray | None]:
+        """Step ``p`` on ``free`` (and the multipliers of ``A``) for the gradient ``grad``."""
+        key = tuple(free)
+        entry = self.cache.get(key)
+        if entry is None:
+            entry = self._factor(free)
+            if len(self.cache) < 4096:
+                self.cache[key] = entry
+        index, sub, factors = entry
+        m = index.size
+        if self.a is None:
+            rhs = -grad[index]
+            if factors is not None:
+                return _dpotrs(factors[0], rhs)[0], None
+            return np.linalg.lstsq(sub, rhs, rcond=1e-12)[0], None
+        rhs = np.zeros(m + self.k)
+        rhs[:m] = -grad[index]
+        if factors is not None:
+            solution = _dgetrs(factors[0], factors[1], rhs)[0]
+        else:  # dependent constraints: minimum-norm least squares
+            solution = np.linalg.lstsq(sub, rhs, rcond=1e-12)[0]
+        return solution[:m], -solution[m:]
+
+
 def _box_qp(
-    hessian: FloatArray,
+    solver: _FreeSetSolver,
     gradient: FloatArray,
     lo: FloatArray,
     hi: FloatArray,
     x0: FloatArray,
-    equality: FloatArray | None,
     working_set: Sequence[int] | None,
     max_iterations: int | None,
 ) -> tuple[FloatArray, int, list[int]]:
-    """:func:`solve_box_qp` that also returns the final working set."""
-    h = np.asarray(hessian, dtype=float)
+    """:func:`solve_box_qp` on a prepared solver; also returns the final working set."""
+    h = solver.h
+    a = solver.a
     g = np.asarray(gradient, dtype=float)
     n = g.shape[0]
-    k_eq = 0 if equality is None else int(np.shape(equality)[0])
-    a = np.asarray(equality, dtype=float) if k_eq else None
     x = np.clip(np.array(x0, dtype=float), lo, hi)
-    if a is not None:
-        # Full KKT matrix [[H, A^T], [A, 0]]; each iteration takes its free rows/columns.
-        kkt = np.zeros((n + k_eq, n + k_eq))
-        kkt[:n, :n] = h
-        kkt[:n, n:] = a.T
-        kkt[n:, :n] = a
-        tail = list(range(n, n + k_eq))
     # The bookkeeping runs on Python lists (n is a handful of thrusters); numpy does
     # the matrix-vector products and LAPACK the solves.
     lo_l = np.asarray(lo, dtype=float).tolist()
@@ -162,17 +213,8 @@ def _box_qp(
         m = len(free)
         multiplier = None
         if m:
-            grad = h @ x - g
-            if a is None:
-                index = np.array(free, dtype=np.intp)
-                step = _solve_spd(h.take(index, 0).take(index, 1), -grad[index]).tolist()
-            else:
-                index = np.array(free + tail, dtype=np.intp)
-                rhs = np.zeros(m + k_eq)
-                rhs[:m] = -grad[index[:m]]
-                solution = _solve_general(kkt.take(index, 0).take(index, 1), rhs)
-                step = solution[:m].tolist()
-                multiplier = -solution[m:]
+            step_array, multiplier = solver.step(free, h @ x - g)
+            step = step_array.tolist()
             if max(map(abs, step)) <= tiny:
                 step = [0.0] * m  # no freedom left: a rounding-level step is none
             alpha = 1.0
@@ -245,26 +287,6 @@ def _full_row_rank(a: FloatArray) -> bool:
         return False
     pivots = np.diag(factor) ** 2
     return bool(pivots.min() > 1e-10 * max(float(np.max(np.diag(gram))), 1e-300))
-
-
-def _solve_spd(a: FloatArray, b: FloatArray) -> FloatArray:
-    """Solve ``a x = b`` for a small symmetric positive definite ``a`` (LAPACK dposv)."""
-    _, solution, info = _dposv(a, b)
-    if info != 0:
-        return np.linalg.solve(a, b)
-    return solution
-
-
-def _solve_general(a: FloatArray, b: FloatArray) -> FloatArray:
-    """Solve a small square system (LAPACK dgesv), least squares if it is singular.
-
-    Used for the KKT system ``[[H_FF, A_F^T], [A_F, 0]] [p; -lambda] = [-grad_F; 0]``
-    of the free set: nonsingular while ``A_F`` has full row rank.
-    """
-    _, _, solution, info = _dgesv(a, b)
-    if info != 0 or not np.all(np.isfinite(solution)):
-        return np.linalg.lstsq(a, b, rcond=1e-12)[0]
-    return solution
 
 
 def _row_basis(a: FloatArray) -> FloatArray | None:
@@ -384,7 +406,7 @@ class Allocator:
             hessian = hessian + _REGULARISATION * (scale if scale > 0.0 else 1.0) * np.diag(w)
             kept = np.concatenate([np.asarray(r, dtype=np.intp) for r in self.levels[:k]]
                                   or [np.zeros(0, dtype=np.intp)])
-            stages.append((rows, hessian, b_r.T.copy(), _row_basis(b[kept])))
+            stages.append((rows, _FreeSetSolver(hessian, _row_basis(b[kept])), b_r.T.copy()))
         self._failed = failed
         self._active = active
         self._b = b
@@ -436,11 +458,11 @@ class Allocator:
         bounded = not (inside and exact)
         if bounded:
             u, first, status = self._start(request, lo, hi, tolerance)
-            for rows, hessian, b_r_t, kept in self._stages[first:]:
+            for rows, solver, b_r_t in self._stages[first:]:
                 if float(np.max(np.abs(b_r_t.T @ u - request[rows]))) <= tolerance:
                     continue  # this level is already met: nothing to improve
-                u, its, status = _box_qp(hessian, b_r_t @ request[rows], lo, hi, u, kept,
-                                         status, None)
+                u, its, status = _box_qp(solver, b_r_t @ request[rows], lo, hi, u, status,
+                                         None)
                 iterations += its
         thrusts = np.zeros(len(self.names))
         thrusts[active] = u
