@@ -37,23 +37,25 @@ limits:
 # corner signs a, the pattern with the best-conditioned configuration matrix among all
 # sign patterns of that form (front four push forward, rear four backward, eq. 7).
 # Blue Robotics T200 class at 16 V: 51.5 N forward, 40.2 N reverse, T = k n|n|, n in [-1, 1].
+# dead_band (N): 0 here, as after an ESC calibration; set e.g. 0.2 to study a real thruster's
+# dead band (this neutrally buoyant vehicle needs thrusts well below 1 N to hold attitude).
 thrusters:
   - {name: t1, position: [0.25, 0.15, -0.15], direction: [0.5, -0.70710678, -0.5],
-     min_thrust: -40.2, max_thrust: 51.5, time_constant: 0.1, thrust_coefficient: 51.5, dead_band: 0.2}
+     min_thrust: -40.2, max_thrust: 51.5, time_constant: 0.1, thrust_coefficient: 51.5, dead_band: 0.0}
   - {name: t2, position: [0.25, 0.15, 0.15], direction: [0.5, 0.70710678, 0.5],
-     min_thrust: -40.2, max_thrust: 51.5, time_constant: 0.1, thrust_coefficient: 51.5, dead_band: 0.2}
+     min_thrust: -40.2, max_thrust: 51.5, time_constant: 0.1, thrust_coefficient: 51.5, dead_band: 0.0}
   - {name: t3, position: [0.25, -0.15, -0.15], direction: [0.5, -0.70710678, 0.5],
-     min_thrust: -40.2, max_thrust: 51.5, time_constant: 0.1, thrust_coefficient: 51.5, dead_band: 0.2}
+     min_thrust: -40.2, max_thrust: 51.5, time_constant: 0.1, thrust_coefficient: 51.5, dead_band: 0.0}
   - {name: t4, position: [0.25, -0.15, 0.15], direction: [0.5, 0.70710678, -0.5],
-     min_thrust: -40.2, max_thrust: 51.5, time_constant: 0.1, thrust_coefficient: 51.5, dead_band: 0.2}
+     min_thrust: -40.2, max_thrust: 51.5, time_constant: 0.1, thrust_coefficient: 51.5, dead_band: 0.0}
   - {name: t5, position: [-0.25, 0.15, -0.15], direction: [-0.5, -0.70710678, -0.5],
-     min_thrust: -40.2, max_thrust: 51.5, time_constant: 0.1, thrust_coefficient: 51.5, dead_band: 0.2}
+     min_thrust: -40.2, max_thrust: 51.5, time_constant: 0.1, thrust_coefficient: 51.5, dead_band: 0.0}
   - {name: t6, position: [-0.25, 0.15, 0.15], direction: [-0.5, 0.70710678, 0.5],
-     min_thrust: -40.2, max_thrust: 51.5, time_constant: 0.1, thrust_coefficient: 51.5, dead_band: 0.2}
+     min_thrust: -40.2, max_thrust: 51.5, time_constant: 0.1, thrust_coefficient: 51.5, dead_band: 0.0}
   - {name: t7, position: [-0.25, -0.15, -0.15], direction: [-0.5, -0.70710678, 0.5],
-     min_thrust: -40.2, max_thrust: 51.5, time_constant: 0.1, thrust_coefficient: 51.5, dead_band: 0.2}
+     min_thrust: -40.2, max_thrust: 51.5, time_constant: 0.1, thrust_coefficient: 51.5, dead_band: 0.0}
   - {name: t8, position: [-0.25, -0.15, 0.15], direction: [-0.5, 0.70710678, -0.5],
-     min_thrust: -40.2, max_thrust: 51.5, time_constant: 0.1, thrust_coefficient: 51.5, dead_band: 0.2}
+     min_thrust: -40.2, max_thrust: 51.5, time_constant: 0.1, thrust_coefficient: 51.5, dead_band: 0.0}
 
 # Navigation sensors (auv_dynamics/sensors.py validates this mapping; docs/navigation.md).
 # Paper 000 does not describe sensors; these are datasheet classes a 18 kg vehicle carries.
