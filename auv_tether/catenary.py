@@ -342,7 +342,8 @@ def boundary_value_solution(anchor_ned: ArrayLike, end_ned: ArrayLike, length: f
         d(r/L)/du = t (1 + |T|/EA),      d(T/F)/du = -(w e_z + f_drag(t)) / w
 
     with ``t = T/|T|``; boundary conditions ``r(0) = anchor``, ``r(L) = end``.
-    The closed-form still-water catenary is the initial guess.
+    The closed-form still-water catenary is the initial guess; if that fails,
+    continuation in the current speed (25, 50, 75, 100 %).
     """
     anchor, end, length, w, ea = _validate(anchor_ned, end_ned, length, wet_weight, EA)
     current = np.zeros(3) if current_ned is None else _point(current_ned, "current_ned")
@@ -371,7 +372,7 @@ def boundary_value_solution(anchor_ned: ArrayLike, end_ned: ArrayLike, length: f
         dr = tension / norm * (1.0 + strain)
         load = w * e_z * np.ones_like(uu)
         if use_drag:
-            load = load + _drag_load(tension, strain, current, drag)
+            load = load + _drag_load(tension, strain, continuation["factor"] * current, drag)
         return np.vstack([dr, -load * length / scale_f])
 
     target = (end - anchor) / length
@@ -379,7 +380,17 @@ def boundary_value_solution(anchor_ned: ArrayLike, end_ned: ArrayLike, length: f
     def bc(ya: FloatArray, yb: FloatArray) -> FloatArray:
         return np.concatenate([ya[:3], yb[:3] - target])
 
-    sol = solve_bvp(fun, bc, u, y0, tol=tol, max_nodes=20000)
+    continuation = {"factor": 1.0}
+    sol = solve_bvp(fun, bc, u, y0, tol=tol, max_nodes=5000)
+    if not sol.success and use_drag:
+        # Continuation in the current speed, each step starting from the previous shape.
+        mesh, guess_y = u, y0
+        for factor in (0.25, 0.5, 0.75, 1.0):
+            continuation["factor"] = factor
+            sol = solve_bvp(fun, bc, mesh, guess_y, tol=tol, max_nodes=20000)
+            if not sol.success:
+                break
+            mesh, guess_y = sol.x, sol.y
     if not sol.success and not use_drag:
         guess.details["reason"] = f"solve_bvp: {sol.message}; closed form is exact in still water"
         return guess

@@ -138,3 +138,16 @@ def test_bad_input_raises_a_named_error(kwargs, word):
     args.update(kwargs)
     with pytest.raises(TetherInputError, match=word):
         solve(**args)
+
+
+def test_strong_current_converges_by_continuation():
+    current = np.array([1.5, 0.5, 0.0])
+    sol = solve([0.0, 0.0, -1.0], [28.73, 23.69, 10.10], L, W, EA, current)
+    assert sol.method == "bvp"
+    drag = CableDrag()
+    total = sol.force_on_anchor + sol.force_on_vehicle  # weight + drag on the cable
+    speed2 = float(current @ current)
+    bound = 0.5 * drag.water_density * drag.diameter * drag.normal_coefficient * speed2 * L * 1.2
+    assert total @ current > 0.0
+    assert np.linalg.norm(total - [0.0, 0.0, W * L]) < bound
+    assert_allclose(sol.shape[-1], [28.73, 23.69, 10.10])
