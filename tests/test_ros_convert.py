@@ -134,3 +134,14 @@ def test_joint_state_thrusts_any_order_and_validation():
         convert.thrusts_from_joint_state(JointState(name=["t1"], effort=[0.0]), names)
     with pytest.raises(convert.MessageError, match="2 efforts"):
         convert.thrusts_from_joint_state(JointState(name=names, effort=[0.0, 1.0]), names)
+
+
+def test_diagnostic_levels_accept_ints_and_bytes():
+    from diagnostic_msgs.msg import DiagnosticStatus
+
+    from auv_dynamics.ros import diagnostics
+
+    status = diagnostics.make_status("x", diagnostics.ERROR, "bad", {"a": 1})
+    assert status.level == DiagnosticStatus.ERROR
+    assert diagnostics.make_status("x", DiagnosticStatus.WARN, "w").level == DiagnosticStatus.WARN
+    assert [(kv.key, kv.value) for kv in status.values] == [("a", "1")]

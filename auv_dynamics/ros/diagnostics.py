@@ -8,19 +8,24 @@ from typing import Any
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rclpy.node import Node
 
-OK = DiagnosticStatus.OK
-WARN = DiagnosticStatus.WARN
-ERROR = DiagnosticStatus.ERROR
-STALE = DiagnosticStatus.STALE
+#: Diagnostic levels as integers (``DiagnosticStatus`` stores them as one byte).
+OK = 0
+WARN = 1
+ERROR = 2
+STALE = 3
+
+
+def _level_byte(level: int | bytes) -> bytes:
+    return level if isinstance(level, bytes) else bytes([int(level)])
 
 
 def make_status(
-    name: str, level: int, message: str, values: Mapping[str, Any] | None = None
+    name: str, level: int | bytes, message: str, values: Mapping[str, Any] | None = None
 ) -> DiagnosticStatus:
     """A DiagnosticStatus with ``values`` as key/value strings."""
     status = DiagnosticStatus()
     status.name = name
-    status.level = bytes([level])
+    status.level = _level_byte(level)
     status.message = message
     status.hardware_id = "auv"
     status.values = [KeyValue(key=str(k), value=str(v)) for k, v in (values or {}).items()]
@@ -42,13 +47,14 @@ class Diagnostics:
         self._publisher.publish(msg)
 
     def report(
-        self, level: int, message: str, values: Mapping[str, Any] | None = None, *,
+        self, level: int | bytes, message: str, values: Mapping[str, Any] | None = None, *,
         name: str | None = None,
     ) -> None:
         """Publish one status named after the node (or ``name``) and log warnings/errors."""
         status_name = name or f"{self._node.get_namespace().rstrip('/')}/{self._node.get_name()}"
         self.publish(make_status(status_name, level, message, values))
-        if level == WARN:
+        level_value = _level_byte(level)[0]
+        if level_value == WARN:
             self._node.get_logger().warning(message)
-        elif level == ERROR:
+        elif level_value == ERROR:
             self._node.get_logger().error(message)
