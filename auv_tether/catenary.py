@@ -10,7 +10,7 @@ Conventions (paper 001 section 3.2, cable model of Sørensen 2012 pp. 222-224)
 * Equilibrium of an element loaded by ``q`` per unstretched metre (wet weight
   ``w`` along +z, plus optional current drag)::
 
-      dT/ds = -q(s),        dr/ds = T/|T| (1 + |T|/EA)           (Sørensen eq. 8.x)
+      dT/ds = -q(s),        dr/ds = T/|T| (1 + |T|/EA)    (Sørensen 2012, pp. 222-224)
 
   with ``r(0) = anchor`` and ``r(L) = end``: six first-order equations, six
   boundary conditions. Without current ``q = w e_z`` is constant and the

@@ -3,7 +3,9 @@
 The paper trains a 3-10-3 network (inputs: end point X, Y, Z; outputs: the
 end force) with MATLAB's ``trainlm``. Here the inputs are the vehicle end point
 relative to the anchor, NED [m], and the outputs are ``force_on_vehicle`` [N]
-NED, the same convention as :func:`auv_tether.solve`. The network is only
+NED, the same convention as :func:`auv_tether.solve`. By default the network
+works in cylindrical coordinates (see ``FEATURES``): the force of a cable in
+still water is axially symmetric about the anchor's vertical. The network is only
 trusted inside its :class:`Envelope`; outside it either falls back to the
 closed-form solver or clamps the point to the envelope and warns.
 """
