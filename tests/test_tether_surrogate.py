@@ -115,3 +115,6 @@ def test_training_is_reproducible():
     b, _ = training.make_dataset(20, seed=11)
     assert_allclose(a, b)
     assert training.DEFAULT_ENVELOPE.contains(a).all()
+    runs = [training.train(samples=50, seed=5, hidden=3, restarts=1, max_evaluations=30)
+            for _ in range(2)]
+    assert_allclose(runs[0].surrogate.network(a), runs[1].surrogate.network(a), rtol=1e-12)
