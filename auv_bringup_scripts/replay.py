@@ -89,11 +89,17 @@ class Player:
         if self.clock_pub is not None:
             self.clock_pub.publish(self._clock_cls(clock=stamp_from_nanoseconds(bag_time_ns)))
 
-    def wait_for_subscribers(self, timeout: float) -> bool:
-        """Wait until every publisher has a subscriber (at most ``timeout`` s)."""
+    def wait_for_subscribers(self, timeout: float, *, settle: float = 0.5) -> bool:
+        """Wait until every publisher has a subscriber (at most ``timeout`` s).
+
+        A publisher counts a subscriber once it has matched it, which can be
+        before the subscriber has matched the publisher (and would accept its
+        data), so after all have matched this waits ``settle`` s more.
+        """
         deadline = time.monotonic() + timeout
         while time.monotonic() < deadline and not self.stop.is_set():
             if all(p.get_subscription_count() > 0 for p in self.publishers.values()):
+                self.stop.wait(settle)
                 return True
             time.sleep(0.02)
         return False
