@@ -320,7 +320,8 @@ class Allocator:
         Vehicle (configuration matrix and thrust bounds come from its file).
     weights
         Per-thruster cost weights ``W`` (n, positive; default all 1). A larger
-        weight makes a thruster less used.
+        weight makes a thruster less used by the pseudo-inverse; in the bounded
+        solution they only choose among equally good thrust vectors.
     priority
         Rank of each wrench axis ``[X Y Z K M N]`` when the request saturates
         (6 numbers, lower first, equal ranks share a level); default
