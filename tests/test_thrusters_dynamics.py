@@ -70,7 +70,7 @@ def test_asymmetric_saturation():
 
 
 def test_dead_band_on_and_off():
-    vehicle = load_vehicle("vectored8")  # dead band 0.2 N
+    vehicle = vehicle_with("vectored8", dead_band=0.2, time_constant=0.1)
     command = np.full(8, 0.15)
     assert_allclose(ThrusterDynamics(vehicle).steady_state(command), 0.0)
     assert_allclose(ThrusterDynamics(vehicle, dead_band=False).steady_state(command), 0.15)
