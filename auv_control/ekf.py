@@ -559,10 +559,8 @@ class ErrorStateEkf:
         return qd
 
     # ------------------------------------------------------------ updates
-    def _dvl(self, s: _Snapshot, v_meas: FloatArray, var: float, valid: bool) -> None:
-        if not valid:
-            s.counts[7] += 1
-            return
+    def _dvl_model(self, s: _Snapshot) -> tuple[FloatArray, FloatArray]:
+        """Predicted DVL velocity (3,) and its Jacobian (3, 17) (module docstring)."""
         x = s.x
         rot = _rotation(x[6:10])
         gyro = s.imu[1] if s.imu is not None else np.zeros(3)
@@ -576,9 +574,10 @@ class ErrorStateEkf:
         h[:, DTHETA] = (ct @ _skew(v_body)) * gain
         h[:, DBG] = (ct @ self._dvl_r_skew) * gain
         h[:, DSF] = unscaled
-        self._update(s, 1, v_meas - gain * unscaled, h, np.eye(3) * var)
+        return gain * unscaled, h
 
-    def _depth(self, s: _Snapshot, t_ns: int, depth: float, var: float) -> None:
+    def _depth_model(self, s: _Snapshot, t_ns: int) -> tuple[FloatArray, FloatArray]:
+        """Predicted depth reading (1,) at ``t_ns`` and its Jacobian (1, 17)."""
         x = s.x
         rot = _rotation(x[6:10])
         lag = (t_ns - s.t_ns) / NANOSECONDS
@@ -588,16 +587,39 @@ class ErrorStateEkf:
         h[0, 5] = lag
         h[0, DTHETA] = -(rot @ self._prs_r_skew)[2, :]
         h[0, DBD] = 1.0
-        self._update(s, 2, np.array([depth - predicted]), h, np.array([[var]]))
+        return np.array([predicted]), h
 
-    def _position(self, s: _Snapshot, t_ns: int, p_meas: FloatArray, cov: FloatArray) -> None:
+    def _position_model(self, s: _Snapshot, t_ns: int) -> tuple[FloatArray, FloatArray]:
+        """Predicted position fix (3,) at ``t_ns`` and its Jacobian (3, 17)."""
         x = s.x
         lag = (t_ns - s.t_ns) / NANOSECONDS
-        predicted = x[0:3] + lag * x[3:6]
         h = np.zeros((3, ERROR_STATE_SIZE))
         h[:, DP] = _I3
         h[:, DV] = _I3 * lag
+        return x[0:3] + lag * x[3:6], h
+
+    def _dvl(self, s: _Snapshot, v_meas: FloatArray, var: float, valid: bool) -> None:
+        if not valid:
+            s.counts[7] += 1
+            return
+        predicted, h = self._dvl_model(s)
+        self._update(s, 1, v_meas - predicted, h, np.eye(3) * var)
+
+    def _depth(self, s: _Snapshot, t_ns: int, depth: float, var: float) -> None:
+        predicted, h = self._depth_model(s, t_ns)
+        self._update(s, 2, np.array([depth]) - predicted, h, np.array([[var]]))
+
+    def _position(self, s: _Snapshot, t_ns: int, p_meas: FloatArray, cov: FloatArray) -> None:
+        predicted, h = self._position_model(s, t_ns)
         self._update(s, 3, p_meas - predicted, h, cov)
+
+    @staticmethod
+    def _inject(x: FloatArray, dx: FloatArray) -> None:
+        """Add an error state to the nominal state in place (``q <- q (x) Exp(dtheta)``)."""
+        x[0:6] += dx[0:6]
+        qn = _multiply(x[6:10], _exp(dx[DTHETA]))
+        x[6:10] = qn / math.sqrt(float(qn @ qn))
+        x[10:18] += dx[9:17]
 
     def _update(self, s: _Snapshot, kind: int, y: FloatArray, h: FloatArray,
                 r: FloatArray) -> None:
@@ -621,11 +643,7 @@ class ErrorStateEkf:
         ikh = self._eye - gain @ h
         p_new = ikh @ p @ ikh.T + gain @ r @ gain.T
         dx = gain @ y
-        x = s.x
-        x[0:6] += dx[0:6]
-        qn = _multiply(x[6:10], _exp(dx[DTHETA]))
-        x[6:10] = qn / math.sqrt(float(qn @ qn))
-        x[10:18] += dx[9:17]
+        self._inject(s.x, dx)
         # reset G = blockdiag(I, I, I - [dtheta/2]x, I, ...): only the attitude rows/columns
         g = _I3 - _skew(0.5 * dx[DTHETA])
         p_new[DTHETA, :] = g @ p_new[DTHETA, :]

@@ -279,3 +279,31 @@ def test_bad_inputs_are_refused():
         ekf.initialize(0.0, np.zeros(3), np.zeros(4), np.zeros(3))
     with pytest.raises(EkfConfigError):
         ErrorStateEkf("auvdh")  # a name is not a Vehicle
+
+
+@pytest.mark.parametrize("model", ["dvl", "depth", "position"])
+def test_measurement_jacobians_match_finite_differences(auvdh, model):
+    # a tilted, turning, moving vehicle with non-zero biases and lever arms
+    ekf = ErrorStateEkf(auvdh)
+    q = quat.from_euler(0.2, -0.15, 2.0)
+    ekf.initialize(0.0, [3.0, -2.0, 12.0], q, [0.4, -0.3, 0.1])
+    ekf.predict(imu(0.0, gyro=(0.05, -0.03, 0.2)))
+    state = ekf._state
+    state.x[10:18] = [1e-3, -2e-3, 3e-3, 0.01, -0.02, 0.03, 0.3, 0.004]
+    t_ns = 7_000_000  # 7 ms after the filter epoch: exercises the lag terms
+    predict = {"dvl": lambda s: ekf._dvl_model(s),
+               "depth": lambda s: ekf._depth_model(s, t_ns),
+               "position": lambda s: ekf._position_model(s, t_ns)}[model]
+    _, h = predict(state)
+    eps = 1e-6
+    numeric = np.zeros_like(h)
+    for i in range(ERROR_STATE_SIZE):
+        values = []
+        for sign in (1.0, -1.0):
+            s = ErrorStateEkf._copy(state)
+            dx = np.zeros(ERROR_STATE_SIZE)
+            dx[i] = sign * eps
+            ErrorStateEkf._inject(s.x, dx)
+            values.append(predict(s)[0])
+        numeric[:, i] = (values[0] - values[1]) / (2 * eps)
+    np.testing.assert_allclose(h, numeric, atol=1e-7)
