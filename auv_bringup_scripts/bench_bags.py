@@ -155,16 +155,28 @@ def bench_record(count: int, rate: float, domain: int, workdir: Path) -> dict[st
     os.killpg(rec.pid, signal.SIGINT)
     rec.wait(30)
     published = json.loads(gen.stdout.strip().splitlines()[-1])
-    topics = BagReader(bag).topics()
-    recorded = sum(t.message_count for t in topics.values())
+    counts = {name: info.message_count for name, info in BagReader(bag).topics().items()}
+    lost = {name: published[name] - counts.get(name, 0) for name in published}
+    times = [m.log_time_ns for m in BagReader(bag).messages()]
+    recorded = len(times)
+    span = max((max(times) - min(times)) * 1e-9, 1e-9) if times else elapsed
+    payload = sum(len(m.data) for m in BagReader(bag).messages())
     size = sum(f.stat().st_size for f in bag.glob("*.mcap"))
     return {
         "published": float(sum(published.values())),
         "recorded": float(recorded),
-        "messages_per_s": recorded / elapsed,
-        "mb_per_s": size / elapsed / 1e6,
-        "recorder_cpu_percent": 100.0 * cpu / elapsed,
+        "lost_reliable": float(sum(n for name, n in lost.items()
+                                   if LOAD_TOPICS[name][1] != "best_effort")),
+        "lost_best_effort": float(sum(n for name, n in lost.items()
+                                      if LOAD_TOPICS[name][1] == "best_effort")),
+        "publishing_span_s": span,
+        "messages_per_s": recorded / span,
+        "payload_mb_per_s": payload / span / 1e6,
+        "file_mb_per_s": size / span / 1e6,
+        # CPU from the generator's start to its end (includes its ~1 s start-up, idle)
+        "recorder_cpu_percent": 100.0 * cpu / span,
         "cpu_us_per_message": 1e6 * cpu / max(recorded, 1),
+        "wall_s": elapsed,
         "bag_mb": size / 1e6,
     }
 
@@ -183,11 +195,10 @@ def bench_replay(bag: Path, domain: int, rate: float = 1.0) -> dict[str, float]:
     node = Node("replay_probe", context=context)
     arrivals: list[int] = []
     from nav_msgs.msg import Odometry
-
-    from auv_dynamics.ros.qos import COMMAND_QOS
+    from rclpy.qos import QoSProfile, ReliabilityPolicy
 
     node.create_subscription(Odometry, "/load/odometry", lambda _m: arrivals.append(
-        time.time_ns()), COMMAND_QOS)
+        time.time_ns()), QoSProfile(depth=5000, reliability=ReliabilityPolicy.RELIABLE))
     executor = rclpy.executors.SingleThreadedExecutor(context=context)
     executor.add_node(node)
     play = subprocess.Popen([sys.executable, "-m", "auv_bringup_scripts.replay", str(bag),
