@@ -173,6 +173,25 @@ def test_failed_thrusters_at_start_and_at_run_time(processes, ros_node) -> None:
 
 
 @pytest.mark.graph
+def test_rate_limit_uses_the_wrench_stamps(processes, ros_node) -> None:
+    proc = _start(processes, "vehicle:=auvdh", "rate_limit:=100.0")
+    probe = Probe(ros_node)
+    probe.wait_matched()
+    tau = np.array([10.0, 20.0, 30.0, 1.0, 0.5, -2.0])
+    offline = Allocator(AUVDH, rate_limit=100.0)
+    previous = np.array(probe.send(tau, 1_000_000_000).effort)  # first: nothing to limit
+    assert_allclose(previous, Allocator(AUVDH).allocate(tau)[0], atol=1e-9)
+    assert_allclose(previous, offline.allocate(tau)[0], atol=1e-9)
+    for k in range(1, 6):  # 10 ms apart by their stamps: at most 1 N change per message
+        effort = np.array(probe.send(-tau, 1_000_000_000 + k * 10_000_000).effort)
+        assert np.all(np.abs(effort - previous) <= 1.0 + 1e-9)
+        assert np.abs(effort - previous).max() == pytest.approx(1.0)
+        assert_allclose(effort, offline.allocate(-tau, dt=0.01)[0], atol=1e-9)
+        previous = effort
+    assert proc.poll() is None
+
+
+@pytest.mark.graph
 def test_watchdog_zero_thrust_and_error_while_stale(processes, ros_node) -> None:
     proc = _start(processes, "vehicle:=vectored8", "watchdog_timeout:=0.3")
     names = load_vehicle("vectored8").thruster_names
