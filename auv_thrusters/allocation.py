@@ -129,6 +129,7 @@ class _FreeSetSolver:
 
     def __init__(self, hessian: FloatArray, equality: FloatArray | None) -> None:
         self.h = np.array(hessian, dtype=float)
+        self.h_max = float(np.max(np.abs(self.h))) if self.h.size else 0.0
         n = self.h.shape[0]
         k = 0 if equality is None else int(np.shape(equality)[0])
         self.a = np.array(equality, dtype=float) if k else None
@@ -204,16 +205,17 @@ def _box_qp(
     # keeps the working set (with A) linearly independent and the multipliers unique.
     status = _start_status(working_set, x_l, lo_l, hi_l, a)
     limit = max_iterations if max_iterations is not None else 4 * n + 10
-    tolerance = 1e-11 * (1.0 + float(abs(g).max()) + float(abs(h).max()) * max(map(abs, x_l)))
+    tolerance = 1e-11 * (1.0 + float(abs(g).max()) + solver.h_max * max(map(abs, x_l)))
     tiny = 1e-12 * (1.0 + max(map(abs, x_l)) + max(map(abs, lo_l)) + max(map(abs, hi_l)))
     iterations = 0
+    grad_x = None  # h x - g at the current x, when known
     while iterations < limit:
         iterations += 1
         free = [i for i in range(n) if status[i] == 0]
         m = len(free)
         multiplier = None
         if m:
-            step_array, multiplier = solver.step(free, h @ x - g)
+            step_array, multiplier = solver.step(free, h @ x - g if grad_x is None else grad_x)
             step = step_array.tolist()
             if max(map(abs, step)) <= tiny:
                 step = [0.0] * m  # no freedom left: a rounding-level step is none
@@ -237,13 +239,13 @@ def _box_qp(
                 x_l[block] = lo_l[block] if block_low else hi_l[block]
                 status[block] = -1 if block_low else 1
             x = np.array(x_l)
+            grad_x = None
             if block >= 0:
                 continue
         if m == n:
             return x, iterations, status
-        grad = h @ x - g
-        if multiplier is not None:
-            grad = grad - multiplier @ a
+        grad_x = h @ x - g
+        grad = grad_x if multiplier is None else grad_x - multiplier @ a
         grad_l = grad.tolist()
         # On a lower bound the multiplier must be >= 0, on an upper bound <= 0;
         # otherwise moving that variable inwards lowers the cost.
