@@ -412,6 +412,8 @@ class Allocator:
             stages.append((rows, _FreeSetSolver(hessian, _row_basis(b[kept])), b_r.T.copy()))
         self._failed = failed
         self._active = active
+        self._lo_active = self.lo[active]
+        self._hi_active = self.hi[active]
         self._b = b
         self._pinv = pinv
         self._stages = tuple(stages)
@@ -445,8 +447,8 @@ class Allocator:
         """
         request = _vector(tau, 6, "wrench request", positive=False)
         active = self._active
-        lo = self.lo[active]
-        hi = self.hi[active]
+        lo = self._lo_active
+        hi = self._hi_active
         if self.rate_limit is not None and dt is not None:
             if not (np.isfinite(dt) and dt > 0.0):
                 raise AllocationError(f"dt must be positive, got {dt}")
