@@ -112,9 +112,9 @@ class EkfParams:
     gyro_bias_random_walk: float = 1.0e-7  #: rad/s/sqrt(s)
     accel_bias_random_walk: float = 2.0e-5  #: m/s^2/sqrt(s)
     depth_bias_random_walk: float = 1.0e-5  #: m/sqrt(s)
-    initial_position_std: float = 0.1  #: m
-    initial_velocity_std: float = 0.05  #: m/s
-    initial_attitude_std_deg: tuple[float, float, float] = (0.5, 0.5, 0.5)  #: deg roll, pitch, yaw
+    initial_position_std: float = 0.02  #: m
+    initial_velocity_std: float = 0.01  #: m/s
+    initial_attitude_std_deg: tuple[float, float, float] = (0.1, 0.1, 0.5)  #: deg roll, pitch, yaw
     initial_gyro_bias_std: float = 4.8e-6  #: rad/s
     initial_accel_bias_std: float = 4.9e-3  #: m/s^2
     initial_depth_bias_std: float = 0.01  #: m

@@ -143,7 +143,8 @@ def test_outliers_are_gated_and_counted():
         ekf.update_dvl(DvlMeasurement(0.0, np.array([2.0, 0.0, 0.0]), 1e-4, True))
     c = ekf.counters()
     assert c["dvl_rejected"] == 3 and c["dvl"] == 1
-    assert ekf.state()[7] > 1.0
+    p_v = ekf.params.initial_velocity_std ** 2
+    assert ekf.state()[7] == pytest.approx(2.0 * p_v / (p_v + 1e-4), rel=1e-9)
 
 
 def test_invalid_dvl_is_ignored():
