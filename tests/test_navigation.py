@@ -196,3 +196,31 @@ def test_initial_state_is_used(vehicle, truth):
     nav = NavigationPipeline(vehicle, seed=0, initial_state=x0, rates=RATES)
     est = nav.update(0.0, truth.x_true[0], truth.nu_dot[0])
     np.testing.assert_allclose(est[0:2], x0[0:2], atol=1e-9)
+
+
+def test_nftsmc_sphere_through_the_ekf():
+    """Paper 000's NFTSMC sphere run (vectored8) closed through the EKF (offline runner).
+
+    On ground truth the NFTSMC tracks the sphere to about a millimetre, so the true
+    position error through the EKF is the navigation error itself: the run must stay
+    within the ground-truth error plus twice the navigation RMS, and the controller
+    must track what it sees (its estimate) within a few ground-truth RMS.
+    """
+    from auv_control.closed_loop import SimConfig, run
+
+    def position_rms(a, b):
+        return float(np.sqrt(np.mean(np.sum((a[:, 0:3] - b[:, 0:3]) ** 2, axis=1))))
+
+    config = dict(vehicle="vectored8", controller="nftsmc", scenario="sphere", duration=40.0)
+    gt = run(SimConfig(**config, nav="ground_truth"))
+    ekf = run(SimConfig(**config, nav="ekf"))
+    gt_rms = position_rms(gt.x, gt.x_ref)
+    true_rms = position_rms(ekf.x, ekf.x_ref)
+    seen_rms = position_rms(ekf.x_est, ekf.x_ref)
+    nav_rms = position_rms(ekf.x, ekf.x_est)
+    print(f"NFTSMC sphere 40 s: position RMS ground truth {gt_rms:.4f} m, through the EKF "
+          f"{true_rms:.4f} m (navigation RMS {nav_rms:.4f} m, tracking of the estimate "
+          f"{seen_rms:.4f} m), nav metrics {ekf.metrics.get('nav_horizontal_rms_m')}")
+    assert nav_rms < 0.05
+    assert true_rms <= gt_rms + 2.0 * nav_rms
+    assert seen_rms <= 10.0 * max(gt_rms, 1e-3)
