@@ -18,6 +18,7 @@ it takes what DDS still holds, writes everything queued and closes the bag
 from __future__ import annotations
 
 import argparse
+import collections
 import importlib
 import os
 import queue
@@ -109,7 +110,16 @@ def command(directory: str | Path, *, topics: Sequence[str] | None = None,
 
 
 class Recorder:
-    """Subscribes raw to the selected topics and feeds a writer queue (node in ``self.node``)."""
+    """Subscribes raw to the selected topics and feeds a writer queue (node in ``self.node``).
+
+    A topic is subscribed as soon as it is seen: with the QoS its publishers
+    offer, or, while it has subscribers but no publisher yet, early as reliable /
+    volatile (what the graph's publishers offer), so the first messages of a
+    publisher that starts later are not missed. When the publishers of an
+    early topic turn out to need another QoS (best effort, or transient local
+    for a latched topic), the subscription is replaced and messages the old one
+    already delivered are not recorded twice.
+    """
 
     def __init__(self, node: Any, out: queue.SimpleQueue, *, topics: Sequence[str] | None,
                  exclude: Sequence[str], depth: int, stamp_with_node_clock: bool) -> None:
@@ -120,9 +130,16 @@ class Recorder:
         self.depth = depth
         self.stamp_with_node_clock = stamp_with_node_clock
         self.subscriptions: dict[str, Any] = {}
+        self.final: set[str] = set()
+        self.recent: dict[str, collections.deque] = {}
         self.received = 0
         self._warned: set[str] = set()
-        self._timer = node.create_timer(0.1, self.discover)
+        from rclpy.clock import Clock, ClockType
+
+        # discovery runs on the steady clock: with --use-sim-time there is no /clock
+        # before the plant's first step, and a ROS-time timer would not fire until then
+        self._timer = node.create_timer(0.1, self.discover,
+                                        clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.discover()
 
     def _selected(self, name: str) -> bool:
@@ -135,53 +152,106 @@ class Recorder:
             self._warned.add(key)
             print(f"auv-record: {text}", file=sys.stderr, flush=True)
 
+    def _others(self, endpoints: Sequence[Any]) -> list[Any]:
+        own = (self.node.get_name(), self.node.get_namespace())
+        return [e for e in endpoints if (e.node_name, e.node_namespace) != own]
+
     def discover(self) -> None:
-        """Subscribe to every selected topic that has a publisher and no subscription yet."""
+        """Subscribe to (or adapt the subscription of) every selected topic seen so far."""
         for name, types in self.node.get_topic_names_and_types():
-            if name in self.subscriptions or not self._selected(name):
+            if name in self.final or not self._selected(name):
                 continue
             if len(types) != 1:
                 self._warn_once(name, f"skipping {name}: several types {types}")
-                continue
-            publishers = [p for p in self.node.get_publishers_info_by_topic(name)
-                          if p.node_name != self.node.get_name()]
-            if not publishers:
                 continue
             try:
                 cls = message_class(types[0])
             except BagError as exc:
                 self._warn_once(name, f"skipping {name}: {exc}")
                 continue
+            publishers = self._others(self.node.get_publishers_info_by_topic(name))
+            if not publishers:
+                if name not in self.subscriptions:
+                    readers = self._others(self.node.get_subscriptions_info_by_topic(name))
+                    if readers:
+                        self.out.put(("expect", TopicInfo(
+                            name=name, msgtype=types[0],
+                            type_hash=str(readers[0].topic_type_hash))))
+                        self._subscribe(name, cls, subscription_qos((QosRecord(),), self.depth),
+                                        early=True)
+                continue
             offers = tuple(qos_to_record(p.qos_profile) for p in publishers)
-            info = TopicInfo(name=name, msgtype=types[0],
-                             type_hash=str(publishers[0].topic_type_hash),
-                             offered_qos_profiles=offers)
-            self.out.put(("topic", info))
             qos = subscription_qos(offers, self.depth)
-            self.subscriptions[name] = self.node.create_subscription(
-                cls, name, self._callback(name), qos, raw=True)
-            print(f"auv-record: recording {name} [{types[0]}] "
-                  f"{qos.reliability.name.lower()}/{qos.durability.name.lower()}", flush=True)
+            old = self.subscriptions.get(name)
+            if old is not None and (old.qos_profile.reliability != qos.reliability
+                                    or old.qos_profile.durability != qos.durability):
+                self.node.destroy_subscription(old)
+                del self.subscriptions[name]
+            if name not in self.subscriptions:
+                self._subscribe(name, cls, qos, early=False)
+            self.out.put(("topic", TopicInfo(name=name, msgtype=types[0],
+                                             type_hash=str(publishers[0].topic_type_hash),
+                                             offered_qos_profiles=offers)))
+            self.final.add(name)
 
-    def _callback(self, name: str) -> Any:
+    def _subscribe(self, name: str, cls: type, qos: Any, *, early: bool) -> None:
+        self.subscriptions[name] = self.node.create_subscription(
+            cls, name, self._callback(name, early=early), qos, raw=True)
+        print(f"auv-record: recording {name} [{cls.__module__.split('.')[0]}/msg/"
+              f"{cls.__name__}] {qos.reliability.name.lower()}/{qos.durability.name.lower()}"
+              f"{' (before its publisher)' if early else ''}", flush=True)
+
+    def _callback(self, name: str, *, early: bool) -> Any:
         put = self.out.put
         clock = self.node.get_clock()
+        now = (lambda: clock.now().nanoseconds) if self.stamp_with_node_clock else time.time_ns
+        seen = self.recent.setdefault(name, collections.deque(maxlen=32))
+        if early:
+            def on_message(data: bytes) -> None:
+                self.received += 1
+                seen.append(data)
+                put((name, now(), data))
+            return on_message
+        duplicates = list(seen)
+        seen.clear()
 
-        if self.stamp_with_node_clock:
-            def on_message(data: bytes) -> None:
-                self.received += 1
-                put((name, clock.now().nanoseconds, data))
-        else:
-            def on_message(data: bytes) -> None:
-                self.received += 1
-                put((name, time.time_ns(), data))
-        return on_message
+        def on_new(data: bytes) -> None:
+            if duplicates and data in duplicates:  # re-delivered by a latched publisher
+                duplicates.remove(data)
+                return
+            self.received += 1
+            put((name, now(), data))
+        return on_new
 
 
 def _writer_loop(writer: BagWriter, items: queue.SimpleQueue, flush_interval: float,
                  errors: list[BaseException], failed: threading.Event) -> None:
-    """Append queued items to the bag until the stop marker; flush every ``flush_interval``."""
+    """Append queued items to the bag until the stop marker; flush every ``flush_interval``.
+
+    Messages of a topic whose publishers are not known yet (early subscription)
+    wait in memory until the topic is registered with its offered QoS, or until
+    the end, when it is registered without offers.
+    """
     last_flush = time.monotonic()
+    expected: dict[str, TopicInfo] = {}
+    pending: dict[str, list[tuple[int, bytes]]] = {}
+    registered: set[str] = set()
+
+    def handle(item: Any) -> None:
+        kind = item[0]
+        if kind == "expect":
+            expected[item[1].name] = item[1]
+        elif kind == "topic":
+            info = item[1]
+            writer.add_topic(info)
+            registered.add(info.name)
+            for stamp, data in pending.pop(info.name, []):
+                writer.write(info.name, stamp, data)
+        elif kind in registered:
+            writer.write(*item)
+        else:
+            pending.setdefault(kind, []).append((item[1], item[2]))
+
     try:
         while True:
             try:
@@ -190,11 +260,10 @@ def _writer_loop(writer: BagWriter, items: queue.SimpleQueue, flush_interval: fl
                 item = None
             while item is not None:
                 if item is _STOP:
+                    for name in list(pending):
+                        handle(("topic", expected[name]))
                     return
-                if item[0] == "topic":
-                    writer.add_topic(item[1])
-                else:
-                    writer.write(*item)
+                handle(item)
                 if time.monotonic() - last_flush >= flush_interval:
                     break
                 try:

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -16,6 +17,7 @@ from test_bag_format import check_bag_format
 
 from auv_bringup_scripts import bagio
 from auv_bringup_scripts.bench_bags import LOAD_TOPICS
+from auv_dynamics.ros import convert
 
 pytestmark = pytest.mark.graph
 
@@ -146,3 +148,40 @@ def test_bad_target_fails_at_start(ros_domain: int, tmp_path: Path, case: str,
         assert not target.exists()
     if case == "nonempty":
         assert sorted(p.name for p in target.iterdir()) == ["keep.txt"]
+
+
+STEP_TOPICS = ["/auv/ground_truth/odometry", "/auv/imu/data", "/auv/odometry",
+               "/auv/wrench/command", "/auv/wrench/achieved", "/auv/thrusters/command",
+               "/auv/thrusters/state"]
+
+
+@pytest.mark.skipif(not Path(executable("auv-bringup")).exists(), reason="needs auv-bringup")
+def test_full_graph_in_lockstep_records_every_step(processes, ros_domain: int,
+                                                   tmp_path: Path) -> None:
+    """The whole graph (plant, EKF, controller, allocator, trajectory) at full lockstep speed."""
+    from auv_bringup_scripts.scenario import load_scenario
+
+    source = Path(load_scenario("step").source)
+    scenario = yaml.safe_load(source.read_text())
+    scenario.update(duration=3.0, nav="ekf")
+    path = tmp_path / "graph.yaml"
+    path.write_text(yaml.safe_dump(scenario))
+    bag = tmp_path / "graph_bag"
+    run = processes.start("bringup", [executable("auv-bringup"), str(path), "--record", str(bag),
+                                      "--domain-id", str(ros_domain), "--quiet",
+                                      "--log-dir", str(tmp_path / "logs")])
+    assert run.wait(timeout=150) == 0, processes.log("bringup")
+    plant_log = (tmp_path / "logs" / "plant.log").read_text()
+    steps = int(re.search(r"simulated in (\d+) steps", plant_log).group(1))
+    assert steps == 300
+    check_bag_format(bag)
+    reader = bagio.BagReader(bag, strict=True)
+    dt_ns = 10_000_000
+    for topic in STEP_TOPICS:  # one message per lockstep step, stamped t_k, none missing
+        stamps = sorted(convert.stamp_to_nanoseconds(reader.deserialize(m).header.stamp)
+                        for m in reader.messages([topic]))
+        assert stamps == [k * dt_ns for k in range(steps)], topic
+    clock = [convert.stamp_to_nanoseconds(reader.deserialize(m).clock)
+             for m in reader.messages(["/clock"])]
+    assert clock[:steps] == [k * dt_ns for k in range(steps)]
+    assert reader.topics()["/auv/reference"].message_count >= 1
