@@ -83,7 +83,7 @@ def _descriptor(description: str, *, low: float | None = None, high: float | Non
     return d
 
 
-def _thruster_parts(vehicle, enabled: bool) -> tuple[Any, Any]:
+def _thruster_parts(vehicle, enabled: bool, dead_band: bool) -> tuple[Any, Any]:
     try:
         from auv_thrusters.configuration import configuration_matrix
     except ImportError as exc:
@@ -96,7 +96,7 @@ def _thruster_parts(vehicle, enabled: bool) -> tuple[Any, Any]:
             raise PlantConfigError(
                 "parameter thruster_dynamics is true but auv_thrusters.dynamics is not "
                 f"installed ({exc}); set thruster_dynamics:=false for ideal thrusters") from exc
-        dynamics = ThrusterDynamics(vehicle)
+        dynamics = ThrusterDynamics(vehicle, dead_band=dead_band)
     return configuration_matrix(vehicle), dynamics
 
 
@@ -149,7 +149,8 @@ class PlantNode(Node):
         if self.lockstep and self.get_parameter("use_sim_time").value:
             raise PlantConfigError("the plant owns /clock in lockstep: use_sim_time must be false")
         vehicle = load_vehicle(p["vehicle"])
-        configuration, dynamics = _thruster_parts(vehicle, p["thruster_dynamics"])
+        configuration, dynamics = _thruster_parts(vehicle, p["thruster_dynamics"],
+                                                 p["thruster_dead_band"])
         rates = {name: p[f"{name}_rate"] for name in ("dvl", "pressure", "position_fix")
                  if p[f"{name}_rate"] > 0.0}
         rpy = np.radians(p["initial_rpy_deg"])
@@ -251,6 +252,8 @@ class PlantNode(Node):
                 "tether anchor (surface end), NED m")),
             ("thruster_dynamics", True, _descriptor(
                 "simulate thruster lag and limits (false: ideal, clipped thrusters)")),
+            ("thruster_dead_band", True, _descriptor(
+                "with thruster_dynamics: apply each thruster's dead band from the vehicle file")),
             ("sensors", True, _descriptor("publish IMU, DVL, pressure (and position fix)")),
             ("position_fix", False, _descriptor("publish USBL-like position fixes")),
             ("dvl_rate", 0.0, _descriptor("DVL rate, Hz (0: vehicle file)", low=0.0,
@@ -368,6 +371,7 @@ class PlantNode(Node):
         plant = self.plant
         timeout = self.step_timeout
         last_report = time.monotonic()
+        pending: tuple[Any, list[Any]] | None = None  # aiding of the previous step
         while not self._stop.is_set():
             t_ns = plant.time_ns
             stamp = convert.stamp_from_nanoseconds(t_ns)
@@ -379,7 +383,10 @@ class PlantNode(Node):
             with self._cond:
                 self._expected_ns = t_ns
                 self._published_ns = time.perf_counter_ns()
-            self._publish_step(stamp)
+            aiding = self._publish_step(stamp, defer_aiding=True)
+            if pending is not None:
+                self._publish_aiding(*pending)
+            pending = (stamp, aiding) if aiding else None
             with self._cond:
                 got = self._cond.wait_for(lambda t=t_ns: self._arrived(t), timeout)
                 latest = self._latest
@@ -437,16 +444,46 @@ class PlantNode(Node):
                 last_report = time.monotonic()
                 self._report_status()
 
-    def _publish_step(self, stamp) -> None:
+    def _publish_step(self, stamp, *, defer_aiding: bool = False) -> list[Any]:
+        """Publish ground truth, thruster state, tether and the sensors due at this step.
+
+        With ``defer_aiding`` (lockstep) the DVL, pressure and position-fix
+        measurements are returned instead of published; the lockstep loop sends
+        them, stamped with their sampling time t_k, right after the IMU of the
+        next step (a one-step sensor latency). The EKF node handles its inputs
+        one callback at a time, the IMU first when several are ready: aiding
+        published *after* ``imu_{k+1}`` is therefore always processed after
+        ``imu_{k+1}`` and, because it is already delivered while the EKF works
+        on that IMU, before ``imu_{k+2}``. Each odometry then depends only on
+        the stamps, never on which callback happened to fire first, and two runs
+        with the same seed match bit for bit.
+        """
         plant = self.plant
-        x = plant.state
-        measurements = plant.measure()
         imu = None
+        aiding = []
+        for m in plant.measure():
+            if type(m).__name__ == "ImuMeasurement":
+                imu = m
+            else:
+                aiding.append(m)
+        if not defer_aiding:
+            self._publish_aiding(stamp, aiding)
+        self.pub_truth.publish(convert.state_to_odometry(plant.state, stamp))
+        self.pub_thrust.publish(convert.thrusts_to_joint_state(stamp, self.names,
+                                                               plant.thrust_actual))
+        if self.pub_tether is not None:
+            self.pub_tether.publish(convert.wrench_stamped_to_msg(stamp, plant.tether_wrench))
+        if imu is not None:  # last: the IMU triggers the EKF's odometry
+            self.pub_imu.publish(convert.imu_to_msg(
+                stamp, imu.q_ned_frd, imu.gyro_frd, imu.specific_force_frd,
+                orientation_variance=imu.orientation_variance,
+                gyro_variance=imu.gyro_variance, accel_variance=imu.accel_variance))
+        return aiding if defer_aiding else []
+
+    def _publish_aiding(self, stamp, measurements: list[Any]) -> None:
         for m in measurements:
             kind = type(m).__name__
-            if kind == "ImuMeasurement":
-                imu = m
-            elif kind == "DvlMeasurement":
+            if kind == "DvlMeasurement":
                 if m.valid:
                     self.pub_dvl.publish(convert.dvl_to_msg(stamp, m.velocity_frd, m.variance,
                                                             self.dvl_frame))
@@ -458,16 +495,6 @@ class PlantNode(Node):
                                                                  m.covariance_ned))
             else:
                 raise PlantConfigError(f"unknown measurement type {kind}")
-        self.pub_truth.publish(convert.state_to_odometry(x, stamp))
-        self.pub_thrust.publish(convert.thrusts_to_joint_state(stamp, self.names,
-                                                               plant.thrust_actual))
-        if self.pub_tether is not None:
-            self.pub_tether.publish(convert.wrench_stamped_to_msg(stamp, plant.tether_wrench))
-        if imu is not None:  # last: the IMU triggers the EKF's odometry
-            self.pub_imu.publish(convert.imu_to_msg(
-                stamp, imu.q_ned_frd, imu.gyro_frd, imu.specific_force_frd,
-                orientation_variance=imu.orientation_variance,
-                gyro_variance=imu.gyro_variance, accel_variance=imu.accel_variance))
 
     def _report_timeout(self, t_ns: int, latest: tuple[int, np.ndarray] | None) -> None:
         self.stats["timeouts"] += 1

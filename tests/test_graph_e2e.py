@@ -22,6 +22,7 @@ import numpy as np
 import pytest
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Odometry
+from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rclpy.serialization import deserialize_message
 from rosgraph import executable, wait_until
 from sensor_msgs.msg import Imu, JointState
@@ -30,6 +31,9 @@ from trajectory_msgs.msg import MultiDOFJointTrajectory
 from auv_control.metrics import compute_metrics
 from auv_dynamics.ros import convert
 from auv_dynamics.ros.qos import COMMAND_QOS, LATCHED_QOS, SENSOR_QOS
+
+#: Reliable with a deep queue: the probe must not miss a ground-truth sample.
+PROBE_QOS = QoSProfile(depth=2000, reliability=ReliabilityPolicy.RELIABLE)
 
 pytestmark = pytest.mark.graph
 
@@ -43,7 +47,7 @@ class Recorder:
         self.node = node
         self.truth: list[bytes] = []
         self.reference: MultiDOFJointTrajectory | None = None
-        node.create_subscription(Odometry, truth_topic, self.truth.append, SENSOR_QOS, raw=True)
+        node.create_subscription(Odometry, truth_topic, self.truth.append, PROBE_QOS, raw=True)
         node.create_subscription(MultiDOFJointTrajectory, "/auv/reference", self._on_ref,
                                  LATCHED_QOS)
 
@@ -139,12 +143,19 @@ def test_two_lockstep_runs_with_the_same_seed_are_identical(processes, ros_domai
                         "--seed", "3", name=f"run{i}")
         _run_to_end(processes, proc, ros_node, 120.0, name=f"run{i}")
         ros_node.spin()
-        runs.append(list(rec.truth))
+        runs.append({convert.stamp_to_nanoseconds(deserialize_message(b, Odometry).header.stamp):
+                     b for b in rec.truth})
         assert ", 0 timeouts" in _plant_log(tmp_path, f"run{i}")
         for sub in list(ros_node.subscriptions):
             ros_node.destroy_subscription(sub)
-    assert len(runs[0]) == 500
-    assert runs[0] == runs[1]  # bit for bit, serialized bytes included
+    # the probe may join a run late (discovery), so compare the steps both runs recorded
+    common = sorted(set(runs[0]) & set(runs[1]))
+    assert len(common) >= 250 and common[-1] == 499 * 10_000_000
+    different = [t for t in common if runs[0][t] != runs[1][t]]
+    assert not different, f"{len(different)} steps differ, the first at {different[0] * 1e-9} s"
+    first, last = (deserialize_message(runs[0][t], Odometry).pose.pose.position
+                   for t in (common[0], common[-1]))
+    assert abs(last.z - first.z) > 0.05  # and the vehicle moved (diving)
 
 
 def test_a_setpoint_sent_like_ros2_topic_pub_moves_the_vehicle(processes, ros_domain,

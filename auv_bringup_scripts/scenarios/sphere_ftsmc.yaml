@@ -20,4 +20,5 @@ position_fix: false             # publish USBL-like position fixes (default fals
 step_timeout: 2.0               # s wall clock, lockstep wait per step before going on (default 2)
 record: null                    # bag directory to record to, null = no bag (default null)
 report: false                   # write a report from the bag at the end (default false)
-node_parameters: {}             # extra ROS parameters per node, e.g. {controller: {gain: 1.0}}
+node_parameters:                # extra ROS parameters per node
+  plant: {thruster_dead_band: false}  # paper 000 models no thruster dead band
