@@ -43,7 +43,9 @@ def _qos(kind: str) -> Any:
 
     return QoSProfile(
         history=HistoryPolicy.KEEP_LAST,
-        depth=1 if kind == "latched" else 100,
+        # a reliable writer drops unacknowledged samples beyond its history: 1000 deep lets
+        # a recorder on a loaded machine stall for a second at 1 kHz without a loss
+        depth=1 if kind == "latched" else 1000,
         reliability=(ReliabilityPolicy.BEST_EFFORT if kind == "best_effort"
                      else ReliabilityPolicy.RELIABLE),
         durability=(DurabilityPolicy.TRANSIENT_LOCAL if kind == "latched"

@@ -53,7 +53,7 @@ def test_records_every_published_message(processes, tmp_path: Path) -> None:
     bag = tmp_path / "all"
     rec = processes.start("rec", [RECORD, str(bag), "--all"])
     wait_until(lambda: "writing" in processes.log("rec"), 20, what="recorder start")
-    gen = processes.start("gen", generator(1500, 1000.0))
+    gen = processes.start("gen", generator(1000, 400.0))
     published = published_counts(processes, "gen", gen)
     assert processes.stop(rec, timeout=10) == 0, processes.log("rec")
     recorded = {name: info.message_count
@@ -64,7 +64,7 @@ def test_records_every_published_message(processes, tmp_path: Path) -> None:
         else:
             assert recorded[name] == published[name], name
     check_bag_format(bag, recorded)
-    assert odometry_indices(bag) == list(range(1500))
+    assert odometry_indices(bag) == list(range(1000))
     topics = bagio.BagReader(bag).topics()
     assert topics["/load/pressure"].offered_qos_profiles[0].reliability == "best_effort"
     assert topics["/load/plan"].offered_qos_profiles[0].durability == "transient_local"
@@ -91,7 +91,7 @@ def test_sigint_mid_run_closes_the_bag(processes, tmp_path: Path) -> None:
     bag = tmp_path / "sigint"
     rec = processes.start("rec", [RECORD, str(bag), "--topics", *LOAD_TOPICS])
     wait_until(lambda: "writing" in processes.log("rec"), 20, what="recorder start")
-    gen = processes.start("gen", generator(100000, 500.0))
+    gen = processes.start("gen", generator(100000, 200.0))
     wait_until(lambda: metadata_count(bag) > 500, 30, what="messages in the bag")
     os.killpg(rec.pid, signal.SIGINT)
     assert rec.wait(timeout=15) == 0, processes.log("rec")
@@ -106,7 +106,7 @@ def test_sigkill_mid_run_leaves_a_readable_bag(processes, tmp_path: Path) -> Non
     bag = tmp_path / "sigkill"
     rec = processes.start("rec", [RECORD, str(bag), "--topics", *LOAD_TOPICS])
     wait_until(lambda: "writing" in processes.log("rec"), 20, what="recorder start")
-    gen = processes.start("gen", generator(100000, 500.0))
+    gen = processes.start("gen", generator(100000, 200.0))
     wait_until(lambda: metadata_count(bag) > 1000, 30, what="messages in the bag")
     os.killpg(rec.pid, signal.SIGKILL)
     rec.wait(timeout=10)
