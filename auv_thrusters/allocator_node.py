@@ -176,7 +176,10 @@ class AllocatorNode(Node):
         except ValueError as exc:
             self._reject(str(exc))
             return
-        self.last_stamp_ns, self.last_receipt_ns = stamp_ns, now_ns
+        self.last_stamp_ns = stamp_ns
+        # Before the first /clock (sim time) the node clock reads 0: such a wrench must
+        # not make the watchdog measure from time 0.
+        self.last_receipt_ns = now_ns if now_ns > 0 else None
         self._publish(msg.header.stamp, result.thrusts, result.tau_achieved)
         self.counts["wrench"] += 1
         self.last_error = result.tau_error
@@ -207,9 +210,14 @@ class AllocatorNode(Node):
 
     def _check_watchdog(self) -> None:
         now_ns = self._now_ns()
+        if now_ns <= 0:
+            return  # sim time before the first /clock: nothing runs yet
         since = self.last_receipt_ns if self.last_receipt_ns is not None else self.watch_since_ns
-        if since is None:
-            self.watch_since_ns = now_ns  # first tick on a running clock: start measuring
+        if since is None or now_ns < since:
+            # first tick on a running clock, or the clock went back (a replay restarted):
+            # measure from now
+            self.watch_since_ns = now_ns
+            self.last_receipt_ns = None
             return
         age = (now_ns - since) * 1e-9
         if age <= self.watchdog_timeout:

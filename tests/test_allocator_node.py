@@ -81,6 +81,11 @@ class Probe:
         return any(s.level == level and text in s.message for s in self.statuses)
 
 
+def contains_run(values: list[float], run: list[float]) -> bool:
+    """Whether ``run`` occurs in ``values`` as consecutive elements."""
+    return any(values[i:i + len(run)] == run for i in range(len(values) - len(run) + 1))
+
+
 def _start(processes, *params: str, params_file: Path | None = None):
     from rosgraph import executable
 
@@ -116,11 +121,12 @@ def test_thrusts_per_wrench_with_copied_stamp_and_bad_wrenches(processes, ros_no
         assert_allclose(convert.wrench_stamped_from_msg(achieved_msg)[1], achieved, atol=1e-9)
     # the saturated request is reported
     probe.wait(lambda: probe.has_status(WARN, "saturated"), 10.0, "the saturation warning")
-    # per-thruster Float64 outputs carry the same thrusts
-    probe.wait(lambda: all(len(v) >= 3 for v in probe.single.values()), 10.0,
-               "per-thruster commands")
-    for i, name in enumerate(AUVDH.thruster_names):
-        assert probe.single[name][-1] == pytest.approx(probe.thrusts_for(stamps[-1])[0].effort[i])
+    # per-thruster Float64 outputs carry the same thrusts, in the same order (the
+    # watchdog's zeros before the first wrench may precede them)
+    runs = {name: [probe.thrusts_for(t)[0].effort[i] for t in stamps]
+            for i, name in enumerate(AUVDH.thruster_names)}
+    probe.wait(lambda: all(contains_run(probe.single[n], runs[n]) for n in runs), 10.0,
+               "per-thruster commands equal to the JointState efforts")
     # NaN and a wrong frame are rejected and never reach the thrusters
     nan_stamp, frame_stamp = 3_000_000_000, 3_010_000_000
     probe.send([math.nan, 0.0, 0.0, 0.0, 0.0, 0.0], nan_stamp, wait=False)
