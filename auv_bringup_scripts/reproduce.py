@@ -515,9 +515,11 @@ def write_document(path: Path, sections: dict[str, Any]) -> None:
             "",
             f"On {tether['samples']} fresh random end points in the envelope: MAE "
             f"{tether['mae_n']:.3f} N, max error {tether['max_error_n']:.3f} N; solver "
-            f"{tether['solver_ms']:.1f} ms vs surrogate {tether['surrogate_us']:.1f} us per "
-            "evaluation. The paper quotes [46.43, 46.49, 257.67] N for the first point "
-            "(see docs/tether.md for the reading of that quote).",
+            f"{tether['solver_ms']:.2f} ms (still water: the closed-form elastic catenary) vs "
+            f"surrogate {tether['surrogate_us']:.1f} us per evaluation (the BVP with a current: "
+            "see the tether benchmark below). The paper quotes [46.43, 46.49, 257.67] N for "
+            "the first point: the force on the launch point with a 1.0 N/m load "
+            "(docs/tether.md explains the reading).",
             "",
             "![tether errors](figures/p001_fig11_tether_errors.png)",
             "",
