@@ -183,6 +183,40 @@ def bench_record(count: int, rate: float, domain: int, workdir: Path) -> dict[st
     }
 
 
+def bench_graph(duration: float, domain: int, workdir: Path, scenario: str = "step"
+                ) -> dict[str, float]:
+    """Recorder cost while the whole lockstep graph (``auv-bringup``, EKF nav) runs."""
+    bag = workdir / "bench_graph"
+    env = _env(domain)
+    rec = subprocess.Popen([sys.executable, "-m", "auv_bringup_scripts.record", str(bag),
+                            "--all", "--use-sim-time"], env=env, stdout=subprocess.DEVNULL,
+                           stderr=subprocess.DEVNULL, start_new_session=True)
+    time.sleep(1.5)
+    cpu0, t0 = _cpu_seconds(rec.pid), time.monotonic()
+    bringup = Path(sys.executable).parent / "auv-bringup"
+    subprocess.run([str(bringup), scenario, "--duration", str(duration), "--nav", "ekf",
+                    "--domain-id", str(domain), "--quiet", "--log-dir", str(workdir / "logs")],
+                   env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, timeout=600,
+                   check=True)
+    elapsed = time.monotonic() - t0
+    cpu = _cpu_seconds(rec.pid) - cpu0
+    os.killpg(rec.pid, signal.SIGINT)
+    rec.wait(30)
+    messages = list(BagReader(bag).messages())
+    payload = sum(len(m.data) for m in messages)
+    gt = sum(1 for m in messages if m.topic.endswith("ground_truth/odometry"))
+    return {
+        "sim_s": duration,
+        "bringup_wall_s": elapsed,
+        "recorded": float(len(messages)),
+        "ground_truth_steps": float(gt),
+        "messages_per_s": len(messages) / elapsed,
+        "payload_mb_per_s": payload / elapsed / 1e6,
+        "recorder_cpu_percent": 100.0 * cpu / elapsed,
+        "cpu_us_per_message": 1e6 * cpu / max(len(messages), 1),
+    }
+
+
 def bench_replay(bag: Path, domain: int, rate: float = 1.0) -> dict[str, float]:
     """Replay ``bag``'s ``/load/odometry`` into a subscriber; timing error vs the recording."""
     import numpy as np
@@ -244,6 +278,8 @@ def main(args: Sequence[str] | None = None) -> int:
     bench.add_argument("--count", type=int, default=3000)
     bench.add_argument("--rate", type=float, default=1000.0)
     bench.add_argument("--domain-id", type=int, default=83)
+    bench.add_argument("--graph-duration", type=float, default=10.0,
+                       help="simulated seconds of the full-graph run (0: skip it)")
     opts = parser.parse_args(args)
     if opts.mode == "publish":
         print(json.dumps(publish(opts.count, opts.rate, wait=opts.wait, topics=opts.topics)),
@@ -254,6 +290,9 @@ def main(args: Sequence[str] | None = None) -> int:
         print("recorder:", json.dumps({k: round(v, 3) for k, v in rec.items()}), flush=True)
         rep = bench_replay(Path(tmp) / "bench_record", opts.domain_id)
         print("replay:", json.dumps({k: round(v, 3) for k, v in rep.items()}), flush=True)
+        if opts.graph_duration > 0:
+            graph = bench_graph(opts.graph_duration, opts.domain_id, Path(tmp))
+            print("graph:", json.dumps({k: round(v, 3) for k, v in graph.items()}), flush=True)
     return 0
 
 
