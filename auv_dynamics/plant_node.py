@@ -170,6 +170,7 @@ class PlantNode(Node):
         self.step_timeout = p["step_timeout"]
         self.startup_timeout = p["startup_timeout"]
         self.startup_settle = p["startup_settle"]
+        self.first_step_timeout = max(p["first_step_timeout"], self.step_timeout)
         self.duration_ns = round(p["duration"] * NANOSECONDS_PER_SECOND)
         self.dvl_frame = getattr(self.plant.sensors, "dvl_frame_id", convert.BODY_FRAME)
         self.failed = False
@@ -224,6 +225,9 @@ class PlantNode(Node):
             ("step_timeout", 2.0, _descriptor(
                 "lockstep: wall-clock wait for thrusters/command per step, s", low=0.001,
                 high=3600.0)),
+            ("first_step_timeout", 10.0, _descriptor(
+                "lockstep: wall-clock wait for the command of step 0 (discovery may still be "
+                "settling), s", low=0.001, high=3600.0)),
             ("startup_timeout", 10.0, _descriptor(
                 "wall-clock wait for a thrusters/command publisher before step 0, s (0: none)",
                 low=0.0, high=3600.0)),
@@ -388,7 +392,8 @@ class PlantNode(Node):
                 self._publish_aiding(*pending)
             pending = (stamp, aiding) if aiding else None
             with self._cond:
-                got = self._cond.wait_for(lambda t=t_ns: self._arrived(t), timeout)
+                got = self._cond.wait_for(lambda t=t_ns: self._arrived(t),
+                                          timeout if t_ns else self.first_step_timeout)
                 latest = self._latest
             if self._stop.is_set():
                 return

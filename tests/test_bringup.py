@@ -136,7 +136,8 @@ def test_node_command_lines_follow_the_contract() -> None:
 def _plant_only_scenario(tmp_path: Path, **extra) -> Path:
     data = yaml.safe_load((SCENARIOS_DIR / "step.yaml").read_text())
     data.update(step_timeout=0.01, node_parameters={"plant": {
-        "startup_timeout": 0.0, "thruster_dynamics": False}}, **extra)
+        "startup_timeout": 0.0, "first_step_timeout": 0.01, "thruster_dynamics": False}},
+        **extra)
     path = tmp_path / "plant_only.yaml"
     path.write_text(yaml.safe_dump(data))
     return path

@@ -93,7 +93,7 @@ def test_publishes_sensors_and_clock_and_steps_on_matching_stamps(processes, ros
 def test_waits_for_the_command_and_times_out_naming_the_missing_link(processes,
                                                                     ros_node) -> None:
     probe = Probe(ros_node)  # has a thrusters/command publisher but never answers
-    _start_plant(processes, step_timeout=0.3)
+    _start_plant(processes, step_timeout=0.3, first_step_timeout=0.3)
     wait_until(lambda: probe.diag_with("missing link"), 20.0, ros_node.spin,
                "a timeout diagnostic")
     wait_until(lambda: len(probe.imu) >= 3, 10.0, ros_node.spin, "three steps")
