@@ -15,6 +15,7 @@ from auv_dynamics.ros import convert
 from auv_dynamics.sensors import (
     DvlMeasurement,
     ImuMeasurement,
+    PositionFixMeasurement,
     PressureMeasurement,
     SensorSuite,
 )
@@ -29,7 +30,7 @@ class Probe:
 
     def __init__(self, node) -> None:
         from diagnostic_msgs.msg import DiagnosticArray
-        from geometry_msgs.msg import TwistWithCovarianceStamped
+        from geometry_msgs.msg import PoseWithCovarianceStamped, TwistWithCovarianceStamped
         from nav_msgs.msg import Odometry
         from sensor_msgs.msg import FluidPressure, Imu
 
@@ -46,6 +47,7 @@ class Probe:
         self.imu = node.create_publisher(Imu, "/auv/imu/data", 10)
         self.dvl = node.create_publisher(TwistWithCovarianceStamped, "/auv/dvl/twist", 10)
         self.pressure = node.create_publisher(FluidPressure, "/auv/pressure", 10)
+        self.fix = node.create_publisher(PoseWithCovarianceStamped, "/auv/position_fix", 10)
 
     def wait(self, predicate, timeout: float, what: str) -> None:
         from rosgraph import wait_until
@@ -96,6 +98,8 @@ def _lockstep(probe: Probe, suite: SensorSuite, truth, steps: int) -> list[int]:
                 probe.dvl.publish(convert.dvl_to_msg(stamp, m.velocity_frd, m.variance, frame))
             elif isinstance(m, PressureMeasurement):
                 probe.pressure.publish(convert.pressure_to_msg(stamp, m.pressure_pa, m.variance))
+            elif isinstance(m, PositionFixMeasurement):
+                probe.fix.publish(convert.position_fix_to_msg(stamp, m.p_ned, m.covariance_ned))
         msg = convert.imu_to_msg(
             stamp, imu.q_ned_frd, imu.gyro_frd, imu.specific_force_frd,
             orientation_variance=imu.orientation_variance, gyro_variance=imu.gyro_variance,
@@ -171,6 +175,34 @@ def test_node_refuses_bad_messages_and_reports_stale_sensors(processes, ros_node
     # only the IMU speaks: DVL and pressure are reported stale
     probe.wait(lambda: any("stale sensor(s): dvl, pressure" in s.message
                            for s in probe.ekf_statuses()), 10.0, "a stale-sensor warning")
+    assert processes.procs[0][1].poll() is None
+
+
+@pytest.mark.graph
+def test_node_takes_its_position_from_the_first_fix(processes, ros_node) -> None:
+    vehicle = load_vehicle("auvdh")
+    suite = SensorSuite(vehicle, seed=2, rates={"imu": 1.0 / DT, "position_fix": 1.0},
+                        position_fix=True)
+    start = np.array([120.0, -45.0, 8.0])  # far from the node's initial_position_ned
+
+    def truth(t):
+        return make_state(position=start, quaternion=quat.from_euler(0.0, 0.0, 1.0))
+
+    _start(processes, "-p", "position_from_fix:=true",
+           "-p", "initial_position_ned:=[0.0, 0.0, 0.0]")
+    probe = Probe(ros_node)
+    probe.wait_matched()
+    probe.wait(lambda: probe.fix.get_subscription_count() > 0, 30.0, "the fix subscription")
+    probe.wait(lambda: probe.odometry_sub.get_publisher_count() > 0, 30.0, "odometry publisher")
+    _lockstep(probe, suite, truth, 160)  # 3.2 s: fixes at 0, 1, 2, 3 s
+    _, first = convert.odometry_from_msg(probe.odometry[0])
+    _, last = convert.odometry_from_msg(probe.odometry[-1])
+    assert np.linalg.norm(first[0:2]) < 1e-6  # before the first fix is fused
+    # the fixes (1 m std) place the vehicle, depth comes from the pressure sensor
+    assert np.linalg.norm(last[0:2] - start[0:2]) < 3.0
+    assert last[2] == pytest.approx(start[2], abs=0.05)
+    pose_cov, _ = convert.odometry_covariances_from_msg(probe.odometry[-1])
+    assert pose_cov[0, 0] < 1.0 and pose_cov[1, 1] < 1.0
     assert processes.procs[0][1].poll() is None
 
 
