@@ -72,19 +72,25 @@ def test_records_every_published_message(processes, tmp_path: Path) -> None:
     assert "/rosout" not in topics and "/parameter_events" not in topics
 
 
-def test_only_chosen_topics_and_duration(processes, tmp_path: Path) -> None:
+def test_only_chosen_topics(processes, tmp_path: Path) -> None:
     bag = tmp_path / "chosen"
-    rec = processes.start("rec", [RECORD, str(bag), "--topics", "/load/odometry", "load/imu",
-                                  "--duration", "12"])
+    rec = processes.start("rec", [RECORD, str(bag), "--topics", "/load/odometry", "load/imu"])
     wait_until(lambda: "writing" in processes.log("rec"), 20, what="recorder start")
     gen = processes.start("gen", generator(300, 500.0, "/load/odometry", "/load/imu",
-                                           "/load/wrench", wait=3.0))
+                                           "/load/wrench", wait=2.0))
     published = published_counts(processes, "gen", gen)
-    assert rec.wait(timeout=30) == 0, processes.log("rec")  # stops by itself (--duration)
+    assert processes.stop(rec, timeout=10) == 0, processes.log("rec")
     topics = bagio.BagReader(bag, strict=True).topics()
     assert set(topics) == {"/load/odometry", "/load/imu"}
     assert {n: t.message_count for n, t in topics.items()} == {
         "/load/odometry": published["/load/odometry"], "/load/imu": published["/load/imu"]}
+
+
+def test_duration_stops_the_recorder_with_a_complete_bag(processes, tmp_path: Path) -> None:
+    bag = tmp_path / "timed"
+    rec = processes.start("rec", [RECORD, str(bag), "--duration", "1.5"])
+    assert rec.wait(timeout=30) == 0, processes.log("rec")
+    check_bag_format(bag, {})
 
 
 def test_sigint_mid_run_closes_the_bag(processes, tmp_path: Path) -> None:
@@ -163,7 +169,10 @@ def test_full_graph_in_lockstep_records_every_step(processes, ros_domain: int,
 
     source = Path(load_scenario("step").source)
     scenario = yaml.safe_load(source.read_text())
-    scenario.update(duration=3.0, nav="ekf")
+    # The plant waits before step 0 until its own readers are matched, then 1.5 s; the
+    # recorder's match with the EKF's, controller's and allocator's writers is not part of
+    # that wait, so give discovery on a loaded machine more time before the first step.
+    scenario.update(duration=3.0, nav="ekf", node_parameters={"plant": {"startup_settle": 4.0}})
     path = tmp_path / "graph.yaml"
     path.write_text(yaml.safe_dump(scenario))
     bag = tmp_path / "graph_bag"
