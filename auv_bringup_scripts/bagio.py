@@ -759,3 +759,30 @@ def bag_info(path: str | Path) -> dict[str, Any]:
         "topics": {name: {"type": info.msgtype, "count": counts.get(name, 0)}
                    for name, info in topics.items()},
     }
+
+
+def main(args: Sequence[str] | None = None) -> int:
+    """``python -m auv_bringup_scripts.bagio info|recover DIR``: summary or repair of a bag."""
+    import argparse
+    import json
+    import sys
+
+    parser = argparse.ArgumentParser(prog="python -m auv_bringup_scripts.bagio",
+                                     description="Inspect or repair a rosbag2 MCAP bag.")
+    parser.add_argument("command", choices=("info", "recover"))
+    parser.add_argument("directory", type=Path)
+    opts = parser.parse_args(args)
+    try:
+        if opts.command == "info":
+            print(json.dumps(bag_info(opts.directory), indent=2))
+        else:
+            counts = recover_bag(opts.directory)
+            print(f"recovered {sum(counts.values())} messages on {len(counts)} topics")
+    except (BagError, OSError) as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

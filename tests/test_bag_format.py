@@ -5,6 +5,7 @@
 
 from __future__ import annotations
 
+import json
 import os
 import shutil
 from pathlib import Path
@@ -247,3 +248,18 @@ def test_empty_existing_directory_is_accepted(tmp_path: Path) -> None:
         bag.add_topic(TopicInfo("/w", "geometry_msgs/msg/WrenchStamped"))
         bag.write("/w", 5, serialize_message(WrenchStamped()))
     check_bag_format(tmp_path / "bag", {"/w": 1})
+
+
+def test_command_line_info_and_recover(tmp_path: Path, capsys) -> None:
+    bag = tmp_path / "cli"
+    write_sample(bag, n=1500)
+    mcap = bag / "cli_0.mcap"
+    with open(mcap, "r+b") as handle:
+        handle.truncate(os.path.getsize(mcap) // 3)
+    assert bagio.main(["info", str(bag)]) == 0
+    info = json.loads(capsys.readouterr().out)
+    assert info["complete"] is False and 0 < info["topics"]["/odom"]["count"] < 1500
+    assert bagio.main(["recover", str(bag)]) == 0
+    assert "recovered" in capsys.readouterr().out
+    check_bag_format(bag, {name: t["count"] for name, t in info["topics"].items()})
+    assert bagio.main(["info", str(tmp_path / "missing")]) == 2
