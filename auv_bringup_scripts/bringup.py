@@ -282,6 +282,7 @@ class Progress:
 
     sim_ns: int | None = None
     first_truth_ns: int | None = None
+    first_truth_wall: float | None = None
     truth_ns: int | None = None
     error_m: float | None = None
     errors: list[float] = field(default_factory=list)
@@ -338,6 +339,7 @@ class Monitor:
         prog.messages += 1
         if prog.first_truth_ns is None:
             prog.first_truth_ns = stamp
+            prog.first_truth_wall = time.monotonic()
         prog.truth_ns = stamp
         now = time.monotonic()
         if self._reference is None or now - self._last_error_wall < 0.1:
@@ -651,6 +653,9 @@ def _watch(scenario: Scenario, monitor: Monitor, graph: Graph, flag: dict[str, b
             last_print = now
             print(f"[auv-bringup] {_format_progress(prog, sim_ns * 1e-9, now - wall_start)}",
                   flush=True)
+        if (duration_ns and not lockstep and prog.first_truth_wall is not None
+                and now - prog.first_truth_wall > scenario.duration + 2.0):
+            sim_ns = max(sim_ns, duration_ns)  # the last sample was lost (best effort)
         if duration_ns and sim_ns >= duration_ns:
             graph.say(f"done: {sim_ns * 1e-9:.2f} s simulated in {now - wall_start:.1f} s")
             return 0

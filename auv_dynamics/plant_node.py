@@ -28,6 +28,7 @@ can never be confused with the simulator's truth.
 from __future__ import annotations
 
 import math
+import sys
 import threading
 import time
 from collections import deque
@@ -321,8 +322,8 @@ class PlantNode(Node):
             else:
                 self._run_real()
         except Exception as exc:  # noqa: BLE001 - a failed step must be reported, not hidden
-            if self._stop.is_set():
-                return
+            if self._stop.is_set() or not self.context.ok():
+                return  # shutting down (Ctrl-C): publishers go away under the thread
             self.failed = True
             self.get_logger().error(f"plant stopped: {type(exc).__name__}: {exc}")
             self._report(ERROR, f"plant stopped: {exc}")
@@ -412,6 +413,9 @@ class PlantNode(Node):
         return self._stop.is_set() or (self._latest is not None and self._latest[0] == t_ns)
 
     def _run_real(self) -> None:
+        # a waiting executor thread must hand the GIL over quickly at a deadline
+        # (the default switch interval is 5 ms, more than the jitter budget)
+        sys.setswitchinterval(0.0002)
         plant = self.plant
         period_ns = plant.dt_ns
         start = time.perf_counter_ns()
