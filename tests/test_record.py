@@ -194,3 +194,39 @@ def test_full_graph_in_lockstep_records_every_step(processes, ros_domain: int,
              for m in reader.messages(["/clock"])]
     assert clock[:steps] == [k * dt_ns for k in range(steps)]
     assert reader.topics()["/auv/reference"].message_count >= 1
+
+
+def test_topic_seen_before_its_publisher_is_recorded_from_its_first_message(
+        processes, ros_node, tmp_path: Path) -> None:
+    """Early subscriptions: a late publisher's first messages, a late latched publisher once."""
+    from rclpy.qos import DurabilityPolicy, QoSProfile
+    from std_msgs.msg import String
+
+    latched = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+    ros_node.create_subscription(String, "/late/chatter", lambda _m: None, 10)
+    ros_node.create_subscription(String, "/late/plan", lambda _m: None, latched)
+    bag = tmp_path / "late"
+    rec = processes.start("rec", [RECORD, str(bag), "--topics", "/late/chatter", "/late/plan"])
+    wait_until(lambda: processes.log("rec").count("before its publisher") == 2, 30,
+               ros_node.spin, "early subscriptions")
+    chatter = ros_node.create_publisher(String, "/late/chatter", 50)
+    plan = ros_node.create_publisher(String, "/late/plan", latched)
+    wait_until(lambda: chatter.get_subscription_count() >= 2, 20, ros_node.spin,
+               "recorder matched")
+    for i in range(20):  # matched by the early subscription, the topic not yet registered
+        chatter.publish(String(data=f"m{i}"))
+    # the early (volatile) subscription may receive this live; its transient-local
+    # replacement gets it again from the publisher's history: recorded once
+    plan.publish(String(data="plan"))
+    wait_until(lambda: "recording /late/plan [std_msgs/msg/String] reliable/transient_local"
+               in processes.log("rec"), 20, ros_node.spin, "latched re-subscription")
+    for _ in range(50):
+        ros_node.spin()
+    assert processes.stop(rec) == 0, processes.log("rec")
+    reader = bagio.BagReader(bag, strict=True)
+    topics = reader.topics()
+    assert [reader.deserialize(m).data for m in reader.messages(["/late/chatter"])] == [
+        f"m{i}" for i in range(20)]
+    assert [reader.deserialize(m).data for m in reader.messages(["/late/plan"])] == ["plan"]
+    assert topics["/late/plan"].offered_qos_profiles[0].durability == "transient_local"
+    assert topics["/late/chatter"].offered_qos_profiles[0].reliability == "reliable"
