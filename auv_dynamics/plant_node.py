@@ -232,7 +232,7 @@ class PlantNode(Node):
             ("startup_timeout", 10.0, _descriptor(
                 "wall-clock wait for a thrusters/command publisher before step 0, s (0: none)",
                 low=0.0, high=3600.0)),
-            ("startup_settle", 1.5, _descriptor(
+            ("startup_settle", 3.0, _descriptor(
                 "wall-clock time the graph must look ready before step 0, s", low=0.0,
                 high=60.0)),
             ("wait_for_subscribers", ["ground_truth/odometry"], _descriptor(
@@ -514,7 +514,8 @@ class PlantNode(Node):
         link = missing or "a node of the chain (all links have publishers)"
         self._report(
             WARN,
-            f"no thrusters/command stamped {t_ns * 1e-9:.3f} s within {self.step_timeout} s; "
+            f"no thrusters/command stamped {t_ns * 1e-9:.3f} s within "
+            f"{self.step_timeout if t_ns else self.first_step_timeout} s; "
             f"missing link: {link}; stepping with the last command (stamped {last})",
             {"timeouts": self.stats["timeouts"], "step": self.plant.step_index})
 

@@ -111,14 +111,21 @@ def test_step_lockstep_ground_truth_tracks_within_the_thresholds(processes, ros_
 
 def test_sphere_lockstep_ground_truth_tracks_within_the_thresholds(processes, ros_domain,
                                                                    ros_node, tmp_path) -> None:
+    """The README demo: sphere in lockstep, recorded to a bag with a report at the end."""
     rec = Recorder(ros_node)
-    proc = _bringup(processes, ros_domain, tmp_path, "sphere", "--duration", "40")
-    _run_to_end(processes, proc, ros_node, 240.0)
+    bag = tmp_path / "bag"
+    proc = _bringup(processes, ros_domain, tmp_path, "sphere", "--duration", "40",
+                    "--record", str(bag), "--report")
+    _run_to_end(processes, proc, ros_node, 300.0)
     m = rec.metrics(metrics_from=10.0)
     print("sphere metrics:", json.dumps(m))
     assert m["position_rms_m"] < 0.02
     assert m["attitude_rms_deg"] < 0.5
     assert ", 0 timeouts" in _plant_log(tmp_path)
+    assert (bag / "metadata.yaml").is_file()
+    report = json.loads((bag / "report" / "metrics.json").read_text())
+    print("sphere report from the bag:", json.dumps(report))
+    assert f"bag: {bag}" in processes.log("bringup")
 
 
 def test_step_lockstep_with_the_ekf_tracks_within_looser_thresholds(processes, ros_domain,
