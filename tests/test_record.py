@@ -194,6 +194,12 @@ def test_full_graph_in_lockstep_records_every_step(processes, ros_domain: int,
              for m in reader.messages(["/clock"])]
     assert clock[:steps] == [k * dt_ns for k in range(steps)]
     assert reader.topics()["/auv/reference"].message_count >= 1
+    # and the report scores the recorded run on every step
+    from auv_bringup_scripts.report import write_report
+
+    metrics = write_report(bag, tmp_path / "report")["metrics"]
+    assert metrics["samples"] == steps and metrics["ekf_samples"] == steps
+    assert 0.0 < metrics["position_rms_m"] < 1.0
 
 
 def test_topic_seen_before_its_publisher_is_recorded_from_its_first_message(
