@@ -72,13 +72,17 @@ def test_publisher_qos_follows_recorded_offers() -> None:
 
 
 @pytest.mark.graph
-def test_replays_every_message_in_order_and_latches(processes, ros_node, tmp_path: Path) -> None:
+def test_replays_in_order_latches_and_publishes_the_bag_clock(processes, ros_node,
+                                                              tmp_path: Path) -> None:
     bag = tmp_path / "bag"
-    payloads = write_bag(bag)
+    payloads = write_bag(bag, with_clock=True)
     got: list[bytes] = []
     plans: list[String] = []
+    clocks: list[int] = []
     ros_node.create_subscription(Odometry, "/rp/odom", got.append, DEEP, raw=True)
-    proc = processes.start("replay", [REPLAY, str(bag), "--rate", "2",
+    ros_node.create_subscription(Clock, "/clock", lambda m: clocks.append(
+        convert.stamp_to_nanoseconds(m.clock)), QoSProfile(depth=100))
+    proc = processes.start("replay", [REPLAY, str(bag), "--rate", "2", "--clock", "50",
                                       "--wait-for-subscribers", "10"])
     wait_until(lambda: len(got) > 10, 30, ros_node.spin, "first replayed messages")
     # a subscriber that joins late still gets the latched plan
@@ -92,27 +96,11 @@ def test_replays_every_message_in_order_and_latches(processes, ros_node, tmp_pat
                                                                         strict=True))
     wait_until(lambda: bool(plans), 10, ros_node.spin, "latched plan")
     assert [m.data for m in plans] == ["the plan"]
-
-
-@pytest.mark.graph
-def test_clock_follows_the_bag_time(processes, ros_node, tmp_path: Path) -> None:
-    bag = tmp_path / "bag"
-    write_bag(bag, n=50, with_clock=True)
-    clocks: list[int] = []
-    got: list[bytes] = []
-    ros_node.create_subscription(Clock, "/clock", lambda m: clocks.append(
-        convert.stamp_to_nanoseconds(m.clock)), QoSProfile(depth=100))
-    ros_node.create_subscription(Odometry, "/rp/odom", got.append, DEEP, raw=True)
-    proc = processes.start("replay", [REPLAY, str(bag), "--clock", "50",
-                                      "--wait-for-subscribers", "10"])
-    wait_until(lambda: proc.poll() is not None and len(got) == 50, 30, ros_node.spin,
-               "replay end")
-    for _ in range(20):
-        ros_node.spin()
-    end = T0 + 49 * 20_000_000
+    # /clock carries the playback time in the bag's time base, never the recorded /clock
+    end = T0 + 99 * 20_000_000
     assert len(clocks) >= 5
-    assert clocks[0] == T0
-    assert all(T0 <= c <= end + 100_000_000 for c in clocks)  # never the recorded 5 s clock
+    assert T0 <= clocks[0] <= T0 + 200_000_000  # the first is T0 once /clock has matched
+    assert all(T0 <= c <= end + 100_000_000 for c in clocks)
     assert clocks == sorted(clocks)
 
 
