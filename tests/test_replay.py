@@ -212,3 +212,21 @@ def test_ekf_fed_from_the_bag_reproduces_its_recorded_odometry(processes, ros_no
     assert np.max(dp[settled]) < 0.01  # m
     assert np.max(dv[settled]) < 0.01  # m/s
     assert np.max(attitude_deg[settled]) < 0.5
+
+
+@pytest.mark.graph
+def test_start_paused_waits_for_sigusr1(processes, ros_node, tmp_path: Path) -> None:
+    bag = tmp_path / "bag"
+    payloads = write_bag(bag, n=20, spacing_ns=5_000_000)
+    got: list[bytes] = []
+    ros_node.create_subscription(Odometry, "/rp/odom", got.append, DEEP, raw=True)
+    proc = processes.start("replay", [REPLAY, str(bag), "--start-paused", "--topics",
+                                      "/rp/odom"])
+    wait_until(lambda: "messages on 1 topics" in processes.log("replay"), 30, ros_node.spin,
+               "replay loaded")
+    for _ in range(50):  # about a second: nothing is played while paused
+        ros_node.spin()
+    assert got == [] and proc.poll() is None
+    proc.send_signal(signal.SIGUSR1)
+    wait_until(lambda: len(got) == len(payloads), 30, ros_node.spin, "playback after resume")
+    assert proc.wait(timeout=10) == 0
