@@ -319,6 +319,8 @@ class Monitor:
                                       LATCHED_QOS)
         self.node.create_subscription(Odometry, feedback_topic, self._on_truth, SENSOR_QOS,
                                       raw=True)
+        from diagnostic_msgs.msg import DiagnosticArray
+        self.node.create_subscription(DiagnosticArray, "/diagnostics", self._on_diagnostics, 50)
         if lockstep:
             from rosgraph_msgs.msg import Clock
             self.node.create_subscription(Clock, "/clock", self._on_clock, 10, raw=True)
@@ -329,6 +331,11 @@ class Monitor:
             self._reference_start, self._reference = convert.trajectory_from_msg(msg)
         except (ValueError, AttributeError) as exc:
             self.node.get_logger().warning(f"reference unusable for the progress display: {exc}")
+
+    def _on_diagnostics(self, msg) -> None:
+        for status in msg.status:
+            if status.name == f"{NAMESPACE}/plant" and status.message == "done":
+                self.progress.plant_done = True
 
     def _on_clock(self, data: bytes) -> None:
         self.progress.sim_ns = _cdr_stamp_ns(data)
@@ -653,9 +660,8 @@ def _watch(scenario: Scenario, monitor: Monitor, graph: Graph, flag: dict[str, b
             last_print = now
             print(f"[auv-bringup] {_format_progress(prog, sim_ns * 1e-9, now - wall_start)}",
                   flush=True)
-        if (duration_ns and not lockstep and prog.first_truth_wall is not None
-                and now - prog.first_truth_wall > scenario.duration + 2.0):
-            sim_ns = max(sim_ns, duration_ns)  # the last sample was lost (best effort)
+        if prog.plant_done:  # the plant reached its duration (sim time, any clock)
+            sim_ns = max(sim_ns, duration_ns)
         if duration_ns and sim_ns >= duration_ns:
             graph.say(f"done: {sim_ns * 1e-9:.2f} s simulated in {now - wall_start:.1f} s")
             return 0

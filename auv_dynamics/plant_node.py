@@ -533,6 +533,7 @@ class PlantNode(Node):
 
     def _done(self) -> None:
         self._report_status()
+        self._report(OK, "done", {"sim_time_s": f"{self.plant.time:.3f}"})
         lat50, lat99 = _percentiles(self._latency)
         jit50, jit99 = _percentiles(self._period_error)
         wall = time.monotonic() - self._wall_start
