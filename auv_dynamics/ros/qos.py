@@ -10,10 +10,13 @@ from rclpy.qos import (
     qos_profile_sensor_data,
 )
 
-#: What ``ros2 topic pub`` offers by default: reliable, volatile, keep-last 10.
+#: Reliable, volatile, keep-last: matches what ``ros2 topic pub`` offers by default
+#: (reliable, volatile, keep-last 10). The depth is 100 because history depth is not
+#: part of QoS matching, and a deep publisher history keeps a slow reliable reader
+#: (the recorder on a loaded machine) from being overrun on the lockstep chain topics.
 COMMAND_QOS = QoSProfile(
     history=HistoryPolicy.KEEP_LAST,
-    depth=10,
+    depth=100,
     reliability=ReliabilityPolicy.RELIABLE,
     durability=DurabilityPolicy.VOLATILE,
 )
@@ -24,7 +27,7 @@ SENSOR_QOS = qos_profile_sensor_data
 #: Publishers of sensor topics: reliable matches both reliable and best-effort readers.
 SENSOR_PUBLISHER_QOS = QoSProfile(
     history=HistoryPolicy.KEEP_LAST,
-    depth=10,
+    depth=100,
     reliability=ReliabilityPolicy.RELIABLE,
     durability=DurabilityPolicy.VOLATILE,
 )
