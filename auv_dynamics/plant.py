@@ -18,11 +18,13 @@ Inputs are held over one step ``[t_k, t_{k+1}]`` (zero-order hold):
   ``f_{k+1} = clip(f_cmd)`` and ``tau = B f_{k+1}``.
 * current: ``v_c(t_k)`` (mean + Gauss-Markov part) held over the step.
 * tether: ``tau_tether(x_k)`` held over the step (paper 001 assumption 5: the
-  tether end force acts at the attachment point).
+  tether end force acts at the attachment point); a tether model whose
+  ``wrench`` takes ``current_ned`` (the BVP with cable drag) gets ``v_c(t_k)``.
 """
 
 from __future__ import annotations
 
+import inspect
 import math
 from collections.abc import Sequence
 from typing import Any, Protocol
@@ -134,6 +136,8 @@ class Plant:
         self.thruster_dynamics = thruster_dynamics
         self.current_model = current or CurrentModel.constant(np.zeros(3))
         self.tether = tether
+        self._tether_takes_current = tether is not None and "current_ned" in (
+            inspect.signature(tether.wrench).parameters)
         self.sensors = sensors
         self._rng = np.random.default_rng([int(seed), 1])
         try:
@@ -256,7 +260,11 @@ class Plant:
     def _evaluate_tether(self, x: FloatArray) -> FloatArray:
         if self.tether is None:
             return np.zeros(6)
-        w = np.asarray(self.tether.wrench(x), dtype=float).reshape(-1)
+        if self._tether_takes_current:
+            w = self.tether.wrench(x, current_ned=self.current_ned)
+        else:
+            w = self.tether.wrench(x)
+        w = np.asarray(w, dtype=float).reshape(-1)
         if w.shape != (6,) or not np.all(np.isfinite(w)):
             raise PlantError(f"tether wrench must be 6 finite values, got {w}")
         return w

@@ -178,3 +178,18 @@ def test_inputs_are_not_mutated() -> None:
 def test_bad_rate_is_refused(rate: float) -> None:
     with pytest.raises(PlantError, match="rate"):
         _plant(load_vehicle("auvdh"), rate_hz=rate)
+
+
+def test_a_tether_that_takes_the_current_gets_the_plants_current() -> None:
+    seen = []
+
+    class _Bvp:
+        def wrench(self, x, current_ned=None):
+            seen.append(np.array(current_ned))
+            return np.zeros(6)
+
+    plant = _plant(load_vehicle("auvdh"), tether=_Bvp(),
+                   current=CurrentModel.constant([0.7, 0.0, 0.0]))
+    plant.advance()
+    assert len(seen) == 2  # at x_0 and at x_1
+    assert_allclose(seen[-1], [0.7, 0.0, 0.0])

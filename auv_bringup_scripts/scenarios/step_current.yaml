@@ -16,7 +16,7 @@ current_ned: [0.5, 0.0, 0.0]    # m/s NED, mean current; the variants below repl
 current_sigma: 0.05             # m/s, std of the slowly varying current part (default 0: constant)
 current_time_constant: 120.0    # s, correlation time of that part (default 300)
 tether: surrogate               # off | surrogate (10-neuron net of paper 001) | bvp (catenary BVP)
-tether_anchor_ned: [0.0, 0.0, 0.0]  # m NED, surface end of the 50 m tether (default origin)
+tether_anchor_ned: [-20.0, 0.0, 0.0]  # m NED, surface end of the 50 m tether, 20 m astern (default origin)
 position_fix: false             # publish USBL-like position fixes (default false)
 step_timeout: 2.0               # s wall clock, lockstep wait per step before going on (default 2)
 record: null                    # bag directory to record to, null = no bag (default null)
