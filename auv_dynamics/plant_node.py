@@ -171,6 +171,7 @@ class PlantNode(Node):
         self.step_timeout = p["step_timeout"]
         self.startup_timeout = p["startup_timeout"]
         self.startup_settle = p["startup_settle"]
+        self.clock_every = p["clock_every"]
         self.first_step_timeout = max(p["first_step_timeout"], self.step_timeout)
         self.duration_ns = round(p["duration"] * NANOSECONDS_PER_SECOND)
         self.dvl_frame = getattr(self.plant.sensors, "dvl_frame_id", convert.BODY_FRAME)
@@ -226,6 +227,10 @@ class PlantNode(Node):
             ("step_timeout", 2.0, _descriptor(
                 "lockstep: wall-clock wait for thrusters/command per step, s", low=0.001,
                 high=3600.0)),
+            ("clock_every", 1, _descriptor(
+                "lockstep: publish /clock every this many steps (1 = every step, the contract; "
+                "more saves the graph CPU, node clocks then lag the stamps by < that many steps)",
+                low=1, high=1000, integer=True)),
             ("first_step_timeout", 10.0, _descriptor(
                 "lockstep: wall-clock wait for the command of step 0 (discovery may still be "
                 "settling), s", low=0.001, high=3600.0)),
@@ -380,8 +385,10 @@ class PlantNode(Node):
         while not self._stop.is_set():
             t_ns = plant.time_ns
             stamp = convert.stamp_from_nanoseconds(t_ns)
-            self.pub_clock.publish(Clock(clock=stamp))
-            if self.duration_ns and t_ns >= self.duration_ns:
+            finished = bool(self.duration_ns) and t_ns >= self.duration_ns
+            if finished or plant.step_index % self.clock_every == 0:
+                self.pub_clock.publish(Clock(clock=stamp))
+            if finished:
                 self._done()
                 return
             self._apply_pending()

@@ -165,3 +165,11 @@ def test_same_seed_gives_identical_ground_truth(processes, ros_node) -> None:
         processes.stop(processes.procs[-1][1])
     assert runs[0] == runs[1]
     assert runs[0][-1][1] != runs[0][0][1]  # it moved
+
+
+def test_clock_every_thins_out_clock_but_not_the_steps(processes, ros_node) -> None:
+    probe = Probe(ros_node, answer=lambda stamp: _command(stamp, np.zeros(len(NAMES))))
+    _start_plant(processes, step_timeout=30.0, clock_every=10, duration=1.0)
+    wait_until(lambda: probe.clock and probe.clock[-1] == 100 * DT_NS, 30.0, ros_node.spin,
+               "the final clock at 1 s")
+    assert probe.clock == [k * 10 * DT_NS for k in range(11)]  # every 10th step, and the last
