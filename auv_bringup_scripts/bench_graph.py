@@ -22,6 +22,10 @@ import sys
 import tempfile
 from pathlib import Path
 
+import yaml
+
+from auv_bringup_scripts.scenario import SCENARIOS_DIR
+
 SCENARIO_OF = {"vectored8": "sphere", "auvdh": "step"}
 _DONE = re.compile(
     r"done: (?P<sim>[\d.]+) s simulated in (?P<steps>\d+) steps, (?P<timeouts>\d+) timeouts, "
@@ -35,12 +39,27 @@ def _bringup() -> str:
     return str(candidate) if candidate.exists() else "auv-bringup"
 
 
+def _scenario(vehicle: str, clock_every: int, tmp: Path) -> str:
+    """The vehicle's scenario, as a copy with the plant's ``clock_every`` when not 1."""
+    if clock_every == 1:
+        return SCENARIO_OF[vehicle]
+    path = SCENARIOS_DIR / f"{SCENARIO_OF[vehicle]}.yaml"
+    data = yaml.safe_load(path.read_text())
+    nodes = dict(data.get("node_parameters") or {})
+    nodes["plant"] = {**nodes.get("plant", {}), "clock_every": clock_every}
+    data["node_parameters"] = nodes
+    out = tmp / path.name
+    out.write_text(yaml.safe_dump(data))
+    return str(out)
+
+
 def run_case(vehicle: str, rate: float, clock: str, duration: float, nav: str,
-             timeout: float) -> dict[str, float] | str:
+             timeout: float, clock_every: int = 1) -> dict[str, float] | str:
     """Run one graph; the plant's figures, or the reason it failed."""
     with tempfile.TemporaryDirectory(prefix="auv_bench_") as tmp:
         logs = Path(tmp) / "logs"
-        argv = [_bringup(), SCENARIO_OF[vehicle], "--vehicle", vehicle, "--rate", str(rate),
+        scenario = _scenario(vehicle, clock_every, Path(tmp))
+        argv = [_bringup(), scenario, "--vehicle", vehicle, "--rate", str(rate),
                 "--clock", clock, "--duration", str(duration), "--nav", nav, "--quiet",
                 "--log-dir", str(logs)]
         try:
@@ -69,16 +88,19 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--real-duration", type=float, default=10.0,
                         help="seconds of the real-time run (default 10)")
     parser.add_argument("--nav", choices=("ground_truth", "ekf"), default="ground_truth")
+    parser.add_argument("--clock-every", type=int, default=1, metavar="N",
+                        help="lockstep: the plant publishes /clock every N steps (default 1)")
     args = parser.parse_args(argv)
 
-    print(f"lockstep real-time factor ({args.nav} feedback, {args.duration:g} s simulated)")
+    print(f"lockstep real-time factor ({args.nav} feedback, {args.duration:g} s simulated, "
+          f"/clock every {args.clock_every} step(s))")
     print(f"{'vehicle':10s} {'rate Hz':>8s} {'RTF':>7s} {'timeouts':>9s} "
           f"{'latency p50 ms':>15s} {'p99 ms':>8s}")
     failed = False
     for vehicle in args.vehicles:
         for rate in args.rates:
             r = run_case(vehicle, rate, "lockstep", args.duration, args.nav,
-                         timeout=120 + 60 * args.duration)
+                         timeout=120 + 60 * args.duration, clock_every=args.clock_every)
             if isinstance(r, str):
                 failed = True
                 print(f"{vehicle:10s} {rate:8g} {r}")
