@@ -25,10 +25,9 @@ import math
 from typing import Any
 
 import numpy as np
-import yaml
 from geometry_msgs.msg import Twist, WrenchStamped
 from nav_msgs.msg import Odometry
-from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor, SetParametersResult
+from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
 from rclpy.node import Node
 from trajectory_msgs.msg import MultiDOFJointTrajectory
 
@@ -37,36 +36,15 @@ from auv_control.controllers.manual import ManualReference
 from auv_control.metrics import attitude_error_angle
 from auv_control.reference import ReferenceSample, Trajectory, hold_sample
 from auv_dynamics.ros import convert
-from auv_dynamics.ros.diagnostics import Diagnostics
+from auv_dynamics.ros.diagnostics import ERROR, OK, WARN, Diagnostics
 from auv_dynamics.ros.node_main import run_node
+from auv_dynamics.ros.parameters import descriptor as _descriptor
+from auv_dynamics.ros.parameters import parse_mapping
 from auv_dynamics.ros.qos import COMMAND_QOS, LATCHED_QOS
 from auv_dynamics.vehicle import load_vehicle
 
-#: DiagnosticStatus levels as integers.
-OK, WARN, ERROR = 0, 1, 2
 MODES = ("auto", "manual")
 ZERO_WRENCH = np.zeros(6)
-
-
-def _descriptor(description: str, *, low: float | None = None, high: float | None = None,
-                read_only: bool = True) -> ParameterDescriptor:
-    d = ParameterDescriptor(description=description, read_only=read_only)
-    if low is not None and high is not None:
-        d.floating_point_range = [FloatingPointRange(from_value=float(low), to_value=float(high))]
-    return d
-
-
-def parse_mapping(text: str, what: str) -> dict[str, Any]:
-    """A YAML/JSON mapping given as a string parameter (empty: ``{}``)."""
-    if not text.strip():
-        return {}
-    try:
-        value = yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        raise ValueError(f"parameter {what} is not valid YAML: {exc}") from exc
-    if not isinstance(value, dict):
-        raise ValueError(f"parameter {what} must be a mapping, got {text!r}")
-    return value
 
 
 class ControllerNode(Node):

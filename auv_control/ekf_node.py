@@ -29,15 +29,16 @@ from typing import Any
 import numpy as np
 from geometry_msgs.msg import PoseWithCovarianceStamped, TwistWithCovarianceStamped
 from nav_msgs.msg import Odometry
-from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
+from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.node import Node
 from sensor_msgs.msg import FluidPressure, Imu
 
 from auv_control.ekf import EkfConfigError, EkfInputError, ErrorStateEkf
 from auv_dynamics import quaternion as quat
 from auv_dynamics.ros import convert
-from auv_dynamics.ros.diagnostics import Diagnostics, make_status
+from auv_dynamics.ros.diagnostics import ERROR, OK, WARN, Diagnostics, make_status
 from auv_dynamics.ros.node_main import run_node
+from auv_dynamics.ros.parameters import descriptor as _descriptor
 from auv_dynamics.ros.qos import COMMAND_QOS, SENSOR_QOS
 from auv_dynamics.sensors import (
     NANOSECONDS,
@@ -49,8 +50,6 @@ from auv_dynamics.sensors import (
 )
 from auv_dynamics.vehicle import load_vehicle
 
-#: DiagnosticStatus levels as integers (``make_status`` takes ints).
-OK, WARN, ERROR = 0, 1, 2
 #: Errors a bad message can raise on its way into the filter.
 INPUT_ERRORS = (convert.MessageError, EkfInputError, quat.QuaternionError, ValueError)
 #: Filter noise parameters that can be set on the node (defaults: the vehicle file).
@@ -62,18 +61,6 @@ NOISE_PARAMETERS = {
     "depth_bias": "calibrated depth-sensor bias (prior mean), m",
     "dvl_scale_factor_std": "prior std of the DVL scale-factor error (a filter state), fraction",
 }
-
-
-def _descriptor(description: str, *, low: float | None = None, high: float | None = None,
-                integer: bool = False) -> ParameterDescriptor:
-    d = ParameterDescriptor(description=description, read_only=True)
-    if low is not None and high is not None:
-        if integer:
-            d.integer_range = [IntegerRange(from_value=int(low), to_value=int(high), step=1)]
-        else:
-            d.floating_point_range = [FloatingPointRange(from_value=float(low),
-                                                         to_value=float(high))]
-    return d
 
 
 class EkfNode(Node):

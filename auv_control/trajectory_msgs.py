@@ -9,15 +9,14 @@ depth envelope and the scenario-parameter text.
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
-import yaml
 from numpy.typing import ArrayLike
 
 from auv_control.trajectories.base import TrajectoryError
 from auv_dynamics.vehicle import VehicleLimits
+from auv_dynamics.yamltext import parse_mapping
 
 
 class CommandError(ValueError):
@@ -50,13 +49,4 @@ def parse_scenario_params(text: str) -> dict[str, Any]:
     ``""`` gives ``{}``; anything that is not a mapping with string keys raises
     :class:`TrajectoryError` naming the parameter.
     """
-    if not text.strip():
-        return {}
-    try:
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        raise TrajectoryError(f"parameter scenario_params is not valid YAML: {exc}") from exc
-    if not isinstance(data, Mapping) or not all(isinstance(k, str) for k in data):
-        raise TrajectoryError(
-            f"parameter scenario_params must be a mapping such as '{{depth: 5.0}}', got {text!r}")
-    return dict(data)
+    return parse_mapping(text, "scenario_params", error=TrajectoryError)

@@ -34,7 +34,7 @@ from typing import Any
 
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Odometry, Path
-from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
+from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.node import Node
 from trajectory_msgs.msg import MultiDOFJointTrajectory
 
@@ -56,28 +56,14 @@ from auv_control.trajectory_msgs import (
 )
 from auv_dynamics import quaternion as quat
 from auv_dynamics.ros import convert
-from auv_dynamics.ros.diagnostics import Diagnostics
+from auv_dynamics.ros.diagnostics import ERROR, OK, WARN, Diagnostics
 from auv_dynamics.ros.node_main import run_node
+from auv_dynamics.ros.parameters import descriptor as _descriptor
 from auv_dynamics.ros.qos import COMMAND_QOS, LATCHED_QOS
 from auv_dynamics.vehicle import load_vehicle
 
-#: DiagnosticStatus levels as integers (``diagnostics.OK`` etc. are bytes, which
-#: ``make_status`` cannot take).
-OK, WARN, ERROR = 0, 1, 2
 #: Errors a bad command can raise on its way to a plan.
 COMMAND_ERRORS = (convert.MessageError, CommandError, TrajectoryError, ValueError)
-
-
-def _descriptor(description: str, *, low: float | None = None, high: float | None = None,
-                integer: bool = False) -> ParameterDescriptor:
-    d = ParameterDescriptor(description=description, read_only=True)
-    if low is not None and high is not None:
-        if integer:
-            d.integer_range = [IntegerRange(from_value=int(low), to_value=int(high), step=1)]
-        else:
-            d.floating_point_range = [FloatingPointRange(from_value=float(low),
-                                                         to_value=float(high))]
-    return d
 
 
 class TrajectoryNode(Node):

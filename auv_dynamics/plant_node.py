@@ -42,7 +42,7 @@ from geometry_msgs.msg import (
     WrenchStamped,
 )
 from nav_msgs.msg import Odometry
-from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
+from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.exceptions import InvalidParameterTypeException, ParameterException
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
@@ -53,13 +53,12 @@ from auv_dynamics.current import CurrentModel
 from auv_dynamics.model import make_state
 from auv_dynamics.plant import NANOSECONDS_PER_SECOND, Plant
 from auv_dynamics.ros import convert
-from auv_dynamics.ros.diagnostics import Diagnostics, make_status
+from auv_dynamics.ros.diagnostics import ERROR, OK, WARN, Diagnostics, make_status
 from auv_dynamics.ros.node_main import run_node
+from auv_dynamics.ros.parameters import descriptor as _descriptor
 from auv_dynamics.ros.qos import COMMAND_QOS, SENSOR_PUBLISHER_QOS
 from auv_dynamics.vehicle import load_vehicle
 
-#: DiagnosticStatus levels as integers (the message field is one byte).
-OK, WARN, ERROR = 0, 1, 2
 CLOCK_MODES = ("lockstep", "real")
 TETHER_MODELS = ("off", "surrogate", "bvp")
 #: Links of the event-driven chain, nearest to the plant first, for naming the missing one
@@ -70,18 +69,6 @@ CHAIN = (("thrusters/command", "allocator"), ("wrench/command", "controller"),
 
 class PlantConfigError(ValueError):
     """A plant parameter is invalid or an optional part it names is not installed."""
-
-
-def _descriptor(description: str, *, low: float | None = None, high: float | None = None,
-                integer: bool = False) -> ParameterDescriptor:
-    d = ParameterDescriptor(description=description, read_only=True)
-    if low is not None and high is not None:
-        if integer:
-            d.integer_range = [IntegerRange(from_value=int(low), to_value=int(high), step=1)]
-        else:
-            d.floating_point_range = [FloatingPointRange(from_value=float(low),
-                                                         to_value=float(high))]
-    return d
 
 
 def _thruster_parts(vehicle, enabled: bool, dead_band: bool) -> tuple[Any, Any]:

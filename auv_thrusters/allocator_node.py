@@ -25,7 +25,6 @@ from typing import Any
 import numpy as np
 from geometry_msgs.msg import WrenchStamped
 from rcl_interfaces.msg import (
-    FloatingPointRange,
     ParameterDescriptor,
     ParameterType,
     SetParametersResult,
@@ -36,27 +35,13 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 
 from auv_dynamics.ros import convert
-from auv_dynamics.ros.diagnostics import Diagnostics
+from auv_dynamics.ros.diagnostics import ERROR, OK, WARN, Diagnostics
 from auv_dynamics.ros.node_main import run_node
+from auv_dynamics.ros.parameters import descriptor as _descriptor
 from auv_dynamics.ros.qos import COMMAND_QOS
 from auv_dynamics.vehicle import load_vehicle
 from auv_thrusters.allocation import DEFAULT_PRIORITY, Allocator
 from auv_thrusters.configuration import UnknownThrusterError, thruster_indices
-
-#: DiagnosticStatus levels as the integers ``Diagnostics.report`` takes.
-OK, WARN, ERROR = 0, 1, 2
-
-
-def _descriptor(description: str, *, low: float | None = None, high: float | None = None,
-                read_only: bool = True, kind: int | None = None,
-                dynamic: bool = False) -> ParameterDescriptor:
-    d = ParameterDescriptor(description=description, read_only=read_only,
-                            dynamic_typing=dynamic)
-    if kind is not None:
-        d.type = kind
-    if low is not None and high is not None:
-        d.floating_point_range = [FloatingPointRange(from_value=float(low), to_value=float(high))]
-    return d
 
 
 def _numbers(value: Any, what: str) -> list[float] | None:

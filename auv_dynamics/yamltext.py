@@ -1,0 +1,23 @@
+"""Mappings given as YAML/JSON text (string ROS parameters, command-line options)."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import yaml
+
+
+def parse_mapping(text: str, what: str, *, error: type[Exception] = ValueError) -> dict[str, Any]:
+    """A YAML/JSON mapping with string keys given as a string parameter (empty: ``{}``).
+
+    Raises ``error`` (default ValueError) naming the parameter ``what``.
+    """
+    if not text.strip():
+        return {}
+    try:
+        value = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        raise error(f"parameter {what} is not valid YAML: {exc}") from exc
+    if not isinstance(value, dict) or not all(isinstance(k, str) for k in value):
+        raise error(f"parameter {what} must be a mapping such as '{{key: 1.0}}', got {text!r}")
+    return dict(value)
