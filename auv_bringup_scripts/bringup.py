@@ -24,11 +24,9 @@ import argparse
 import atexit
 import contextlib
 import ctypes
-import fcntl
 import json
 import math
 import os
-import random
 import signal
 import struct
 import subprocess
@@ -41,6 +39,7 @@ from typing import Any
 
 import yaml
 
+from auv_bringup_scripts.domains import NoFreeDomainError, free_domain
 from auv_bringup_scripts.scenario import (
     CLOCK_MODES,
     NAV_MODES,
@@ -53,8 +52,6 @@ from auv_bringup_scripts.scenario import (
 )
 
 NAMESPACE = "/auv"
-DOMAIN_LOCK_DIR = Path("/tmp/auv_stack_ros_domains")
-DOMAIN_RANGE = range(1, 102)
 DISCOVERY_RANGES = ("LOCALHOST", "SUBNET", "SYSTEM_DEFAULT", "OFF")
 EXECUTABLES = {"trajectory": "auv-trajectory", "controller": "auv-controller",
                "allocator": "auv-allocator", "ekf": "auv-ekf", "plant": "auv-plant"}
@@ -140,23 +137,11 @@ def _domain_lock(requested: int | None):
     if requested is not None:
         yield requested
         return
-    DOMAIN_LOCK_DIR.mkdir(parents=True, exist_ok=True)
-    candidates = list(DOMAIN_RANGE)
-    random.shuffle(candidates)
-    for domain in candidates:
-        handle = open(DOMAIN_LOCK_DIR / f"{domain}.lock", "w")  # noqa: SIM115 - held below
-        try:
-            fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except OSError:
-            handle.close()
-            continue
-        try:
+    try:
+        with free_domain() as domain:
             yield domain
-        finally:
-            fcntl.flock(handle, fcntl.LOCK_UN)
-            handle.close()
-        return
-    raise BringupError("no free ROS_DOMAIN_ID between 1 and 101")
+    except NoFreeDomainError as exc:
+        raise BringupError(str(exc)) from exc
 
 
 # ------------------------------------------------------------------ nodes

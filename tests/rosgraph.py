@@ -8,39 +8,20 @@ loopback, bounds every wait with a timeout and always stops its processes.
 from __future__ import annotations
 
 import contextlib
-import fcntl
 import os
 import signal
 import subprocess
 import sys
 import time
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 
-LOCK_DIR = Path("/tmp/auv_stack_ros_domains")
-DOMAIN_RANGE = range(1, 102)
+from auv_bringup_scripts.domains import free_domain
 
 
-@contextlib.contextmanager
-def private_domain() -> Iterator[int]:
-    """Hold an unused ROS_DOMAIN_ID (1-101) for the duration of the block."""
-    LOCK_DIR.mkdir(parents=True, exist_ok=True)
-    start = os.getpid() % len(DOMAIN_RANGE)
-    for offset in range(len(DOMAIN_RANGE)):
-        domain = DOMAIN_RANGE[(start + offset) % len(DOMAIN_RANGE)]
-        handle = open(LOCK_DIR / f"{domain}.lock", "w")  # noqa: SIM115 - held for the block
-        try:
-            fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except OSError:
-            handle.close()
-            continue
-        try:
-            yield domain
-        finally:
-            fcntl.flock(handle, fcntl.LOCK_UN)
-            handle.close()
-        return
-    raise RuntimeError("no free ROS_DOMAIN_ID between 1 and 101")
+def private_domain() -> contextlib.AbstractContextManager[int]:
+    """Hold an unused ROS_DOMAIN_ID (1-101) for the block (the lock bringup uses too)."""
+    return free_domain()
 
 
 def ros_env(domain: int, **extra: str) -> dict[str, str]:
