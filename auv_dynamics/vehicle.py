@@ -43,6 +43,7 @@ _TOP_KEYS = {
     "limits": False,
     "tether_attachment": False,
     "sensors": False,
+    "allocation": False,
 }
 _THRUSTER_KEYS = {
     "name": True,
@@ -56,6 +57,7 @@ _THRUSTER_KEYS = {
     "lookup_table": False,
 }
 _LIMIT_KEYS = {"max_depth", "max_velocity", "max_acceleration"}
+_ALLOCATION_KEYS = {"axis_priority"}
 
 
 class VehicleFileError(ValueError):
@@ -107,6 +109,8 @@ class Vehicle:
     limits: VehicleLimits
     tether_attachment: FloatArray
     sensors: Mapping[str, Any] = field(default_factory=dict)
+    #: Allocation defaults of this vehicle, e.g. ``{"axis_priority": (6,) ranks}``.
+    allocation: Mapping[str, Any] = field(default_factory=dict)
     source: str = ""
 
     @property
@@ -285,6 +289,15 @@ def parse_vehicle(data: Any, source: str = "<vehicle>") -> Vehicle:
     names = [t.name for t in thrusters]
     if len(set(names)) != len(names):
         raise VehicleFileError(f"{_where(source, 'thrusters')} has duplicate names: {names}")
+    allocation = data.get("allocation") or {}
+    if not isinstance(allocation, Mapping):
+        raise VehicleFileError(f"{_where(source, 'allocation')} must be a mapping")
+    unknown = sorted(set(allocation) - _ALLOCATION_KEYS)
+    if unknown:
+        raise VehicleFileError(f"{source}: unknown key(s) {unknown} in allocation")
+    if "axis_priority" in allocation:
+        allocation = {"axis_priority": tuple(
+            _array(allocation["axis_priority"], (6,), source, "allocation.axis_priority"))}
     sensors = data.get("sensors") or {}
     if not isinstance(sensors, Mapping):
         raise VehicleFileError(f"{_where(source, 'sensors')} must be a mapping")
@@ -307,6 +320,7 @@ def parse_vehicle(data: Any, source: str = "<vehicle>") -> Vehicle:
         tether_attachment=_array(data.get("tether_attachment", [0.0, 0.0, 0.0]), (3,), source,
                                  "tether_attachment"),
         sensors=dict(sensors),
+        allocation=dict(allocation),
         source=source,
     )
 

@@ -327,6 +327,7 @@ class Allocator:
     priority
         Rank of each wrench axis ``[X Y Z K M N]`` when the request saturates
         (6 numbers, lower first, equal ranks share a level); default
+        the vehicle file's ``allocation.axis_priority`` if it has one, else
         :data:`DEFAULT_PRIORITY` = roll and pitch, then heave, then the rest.
     rate_limit
         Largest thrust change, N/s (None: off). Applied when ``allocate`` gets ``dt``.
@@ -362,8 +363,9 @@ class Allocator:
         n = len(self.names)
         self.weights = (np.ones(n) if weights is None
                         else _vector(weights, n, "weights", positive=True))
-        self.priority = _vector(DEFAULT_PRIORITY if priority is None else priority, 6,
-                                "priority", positive=False)
+        if priority is None:
+            priority = vehicle.allocation.get("axis_priority", DEFAULT_PRIORITY)
+        self.priority = _vector(priority, 6, "priority", positive=False)
         ranks = sorted(set(self.priority.tolist()))
         self.levels = tuple(np.flatnonzero(self.priority == r) for r in ranks)
         if rate_limit is not None and not (np.isfinite(rate_limit) and rate_limit > 0.0):

@@ -40,7 +40,7 @@ from auv_dynamics.ros.node_main import run_node
 from auv_dynamics.ros.parameters import descriptor as _descriptor
 from auv_dynamics.ros.qos import COMMAND_QOS
 from auv_dynamics.vehicle import load_vehicle
-from auv_thrusters.allocation import DEFAULT_PRIORITY, Allocator
+from auv_thrusters.allocation import Allocator
 from auv_thrusters.configuration import UnknownThrusterError, thruster_indices
 
 
@@ -106,9 +106,10 @@ class AllocatorNode(Node):
             ("weights", None, _descriptor(
                 f"per-thruster cost weights, {n} positive numbers in file order "
                 "(unset: all 1)", dynamic=True)),
-            ("axis_priority", [float(v) for v in DEFAULT_PRIORITY], _descriptor(
+            ("axis_priority", None, _descriptor(
                 "priority rank of each axis [X Y Z K M N] when saturated, lower first "
-                "(default roll and pitch, then heave, then the rest)", dynamic=True)),
+                "(unset: the vehicle file's allocation.axis_priority, else roll and pitch, "
+                "then heave, then the rest)", dynamic=True)),
             ("rate_limit", 0.0, _descriptor("largest thrust change [N/s], 0 = off",
                                             low=0.0, high=1e6)),
             ("watchdog_timeout", 0.5, _descriptor(

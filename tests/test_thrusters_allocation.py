@@ -1,7 +1,10 @@
 """Allocation: pseudo-inverse when feasible, prioritised bounded solution when saturated."""
 
+import dataclasses
+
 import numpy as np
 import pytest
+import yaml
 from numpy.testing import assert_allclose
 from scipy.optimize import lsq_linear, minimize
 
@@ -20,9 +23,14 @@ VEHICLES = ["auvdh", "vectored8"]
 RP = [3, 4]  # roll and pitch moment components of [X Y Z K M N]
 
 
+def roll_pitch_first(name):
+    """The vehicle with the default saturated order (its file may choose another)."""
+    return dataclasses.replace(load_vehicle(name), allocation={})
+
+
 @pytest.fixture(scope="module", params=VEHICLES)
 def vehicle(request):
-    return load_vehicle(request.param)
+    return roll_pitch_first(request.param)
 
 
 def capacity(vehicle):
@@ -98,7 +106,7 @@ def test_saturated_force_request_creates_no_roll_pitch(vehicle):
 
 
 def test_default_priority_roll_pitch_then_heave_then_rest():
-    vehicle = load_vehicle("auvdh")
+    vehicle = roll_pitch_first("auvdh")
     cap = capacity(vehicle)
     tau = np.array([5 * cap[0], 0.0, 0.5 * cap[2], 0.3 * cap[3], 0.3 * cap[4], 0.0])
     result = Allocator(vehicle).solve(tau)
@@ -193,7 +201,7 @@ def test_asymmetric_limits_are_used():
     # Heave outranks surge: all four vertical-acting thrusters go to their limit
     # (T1/T2 lift sqrt(2)/2 each way, T5/T6 lift 1), T3/T4 cancel the pitch of T5/T6
     # at the cost of a surge error, roll and pitch stay zero.
-    vehicle = load_vehicle("auvdh")
+    vehicle = roll_pitch_first("auvdh")
     allocator = Allocator(vehicle)
     for z, limit in ((-1000.0, -80.0), (1000.0, 100.0)):
         result = allocator.solve([0.0, 0.0, z, 0.0, 0.0, 0.0])
@@ -290,3 +298,19 @@ def test_inputs_are_not_mutated_and_outputs_are_new():
     achieved[:] = 0.0
     thrusts2, achieved2 = allocator.allocate(tau)
     assert np.abs(thrusts2).max() > 0 and achieved2[0] > 0
+
+
+def test_vehicle_file_sets_the_saturated_priority():
+    """A vehicle file's allocation.axis_priority is the default order (here: roll/pitch last)."""
+    from auv_dynamics.vehicle import VEHICLES_DIR, parse_vehicle
+
+    data = yaml.safe_load((VEHICLES_DIR / "auvdh.yaml").read_text())
+    data["allocation"] = {"axis_priority": [1, 1, 0, 2, 2, 0]}
+    surge_first = parse_vehicle(data, "auvdh-surge-first.yaml")
+    assert tuple(Allocator(surge_first).priority) == (1, 1, 0, 2, 2, 0)
+    thrusts, achieved = Allocator(surge_first).allocate([60.0, 0, 0, 0, 0, 0])
+    assert achieved[0] == pytest.approx(60.0, abs=1e-6)
+    capped = Allocator(load_vehicle("auvdh")).allocate([60.0, 0, 0, 0, 0, 0])[1]
+    assert capped[0] < 30.0 and abs(capped[4]) < 1e-6  # roll/pitch first keeps pitch, loses surge
+    lo, hi = thrust_bounds(surge_first)
+    assert np.all(thrusts >= lo - 1e-9) and np.all(thrusts <= hi + 1e-9)

@@ -104,6 +104,8 @@ BAD_CASES = [
     (("thrusters",), [], "'thrusters' must be a non-empty list"),
     (("limits", "max_speed"), 2, r"unknown key\(s\) \['max_speed'\] in limits"),
     (("r_b",), ["a", 0, 0], "'r_b' is not numeric"),
+    (("allocation",), {"axis_priority": [1, 2]}, r"'allocation.axis_priority' must have shape"),
+    (("allocation",), {"weights": [1]}, r"unknown key\(s\) \['weights'\] in allocation"),
 ]
 
 

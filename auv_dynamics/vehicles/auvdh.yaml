@@ -29,6 +29,12 @@ limits:
   max_velocity: [1.0, 0.5, 0.5, 0.3, 0.3, 0.3]        # body [m/s x3, rad/s x3], paper 001: slow, ~0.5 m/s, 0.3 rad/s
   max_acceleration: [0.25, 0.15, 0.15, 0.3, 0.3, 0.3] # body [m/s^2 x3, rad/s^2 x3]
 
+# Saturated allocation order: the default (roll and pitch first, then heave, then the rest)
+# is kept. With eq. 6's geometry the horizontal thrusters T3/T4 also pitch the vehicle, so
+# this caps pure surge at about 20 N; a vehicle file may choose another order with
+#   allocation: {axis_priority: [X, Y, Z, K, M, N ranks, lower first]}
+# but putting roll/pitch last lets a strong current capsize this ROV (tested at 1 m/s).
+
 # Thrusters (Tecnadyne 520/540 class: about 100 N forward, 80 N reverse, square-law
 # lookup table of thrust [N] vs command voltage [V] as paper 001 uses; not given in
 # the paper). Directions are paper 001 eq. 6 with alpha = beta = 45 deg: T1/T2 tilted
