@@ -51,9 +51,12 @@ smc:
 
 pid:
   default_set: default
-  default:                    # baseline, not from a paper: about 1 rad/s (translation) and 2 rad/s (rotation), critically damped on M
-    kp: [23.4, 30.6, 32.5, 0.65, 0.65, 1.12]   # proportional gain, N/m (N m/rad)
-    ki: [4.7, 6.1, 6.5, 0.26, 0.26, 0.45]      # integral gain, N/(m s) (N m/(rad s))
-    kd: [46.9, 61.3, 65.0, 0.65, 0.65, 1.12]   # derivative gain, N s/m (N m s/rad)
+  default:                    # baseline, not from a paper: about 1 rad/s (translation) and 5 rad/s (rotation), critically damped on M
+    # Rotation at 5 rad/s, not 2: g(q) is compensated, so the PID alone must hold attitude
+    # against the destabilising Munk moment (Z_wdot - X_udot) u w of ~1.6 N m/rad at 0.42 m/s;
+    # with 2 rad/s (kp 0.65 N m/rad) the helix pitched the vehicle 50 deg.
+    kp: [23.4, 30.6, 32.5, 4.05, 4.05, 7.0]    # proportional gain, N/m (N m/rad)
+    ki: [4.7, 6.1, 6.5, 1.62, 1.62, 2.8]       # integral gain, N/(m s) (N m/(rad s))
+    kd: [46.9, 61.3, 65.0, 1.62, 1.62, 2.8]    # derivative gain, N s/m (N m s/rad)
     integral_limit: [2, 2, 2, 0.5, 0.5, 0.5]   # anti-windup clamp of the integral, m s (rad s)
     tau_max: [100, 100, 100, 20, 20, 20]       # output saturation per axis, N (N m)
