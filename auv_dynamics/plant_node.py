@@ -526,8 +526,7 @@ class PlantNode(Node):
             "period_jitter_p99_ms": f"{jit99 * 1e3:.3f}"})
 
     def _done(self) -> None:
-        self._report_status()
-        self._report(OK, "done", {"sim_time_s": f"{self.plant.time:.3f}"})
+        # Log the figures before the "done" diagnostic: bringup stops the graph on it.
         lat50, lat99 = _percentiles(self._latency)
         jit50, jit99 = _percentiles(self._period_error)
         wall = time.monotonic() - self._wall_start
@@ -536,6 +535,8 @@ class PlantNode(Node):
             f"{self.stats['timeouts']} timeouts, {wall:.2f} s wall; "
             f"latency sensor->command p50 {lat50 * 1e3:.3f} ms p99 {lat99 * 1e3:.3f} ms; "
             f"period jitter p50 {jit50 * 1e3:.3f} ms p99 {jit99 * 1e3:.3f} ms")
+        self._report_status()
+        self._report(OK, "done", {"sim_time_s": f"{self.plant.time:.3f}"})
 
     def _report(self, level: int, message: str, values: dict[str, Any] | None = None) -> None:
         """Publish one diagnostic status of this node and log warnings and errors."""
