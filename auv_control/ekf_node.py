@@ -94,6 +94,9 @@ class EkfNode(Node):
         self._last_seen: dict[str, int | None] = {k: None for k in ("imu", "dvl", "pressure",
                                                                     "position_fix")}
         self._last_pressure: PressureMeasurement | None = None
+        #: Aiding measurements waiting for the next IMU sample: (stamp_ns, kind, seq, m).
+        self._aiding: list[tuple[int, int, int, Any]] = []
+        self._aiding_seq = 0
         self._bad_messages = 0
         self._published = 0
         self._last_level = OK
@@ -165,6 +168,8 @@ class EkfNode(Node):
                                float(msg.orientation_covariance[0]) if q is not None else -1.0)
             if not self.ekf.initialized:
                 self._initialize(m)
+                self._aiding = [a for a in self._aiding if a[0] >= stamp_ns]
+            self._fuse_aiding(before_ns=stamp_ns)
             late = self.ekf.counters()["late_dropped"]
             self.ekf.predict(m)
             if self.ekf.counters()["late_dropped"] > late:
@@ -189,8 +194,7 @@ class EkfNode(Node):
             variance = float(np.mean(np.diag(cov)))
             if not (math.isfinite(variance) and variance > 0.0):
                 variance = self.sensor_params.dvl.noise_std ** 2
-            if self.ekf.initialized:
-                self.ekf.update_dvl(DvlMeasurement(stamp_ns / NANOSECONDS, v, variance, True))
+            self._queue(stamp_ns, 0, DvlMeasurement(stamp_ns / NANOSECONDS, v, variance, True))
         except INPUT_ERRORS as exc:
             self._bad("dvl/twist", exc)
             return
@@ -203,8 +207,7 @@ class EkfNode(Node):
                 variance = self.sensor_params.pressure.noise_std_pa ** 2
             m = PressureMeasurement(stamp_ns / NANOSECONDS, pascal, variance)
             self._last_pressure = m
-            if self.ekf.initialized:
-                self.ekf.update_depth(m)
+            self._queue(stamp_ns, 1, m)
         except INPUT_ERRORS as exc:
             self._bad("pressure", exc)
             return
@@ -217,12 +220,43 @@ class EkfNode(Node):
                 fix = self.sensor_params.position_fix
                 cov = np.diag([fix.horizontal_std_m ** 2, fix.horizontal_std_m ** 2,
                                fix.vertical_std_m ** 2])
-            if self.ekf.initialized:
-                self.ekf.update_position(PositionFixMeasurement(stamp_ns / NANOSECONDS, p, cov))
+            self._queue(stamp_ns, 2, PositionFixMeasurement(stamp_ns / NANOSECONDS, p, cov))
         except INPUT_ERRORS as exc:
             self._bad("position_fix", exc)
             return
         self._last_seen["position_fix"] = self._now_ns()
+
+    # ------------------------------------------------------------ aiding
+    def _queue(self, stamp_ns: int, kind: int, measurement: Any) -> None:
+        """Hold an aiding measurement until the next IMU sample.
+
+        Measurements are fused at the first IMU sample stamped after them, in
+        stamp order (DVL, then depth, then fix for equal stamps), so each
+        odometry message depends only on the stamps of what the filter has seen,
+        not on the order DDS delivered the topics: in lockstep the plant
+        publishes the aiding of step k a whole control round trip before the
+        IMU of step k+1, and two runs with the same seed match bit for bit.
+        """
+        self._aiding_seq += 1
+        self._aiding.append((stamp_ns, kind, self._aiding_seq, measurement))
+
+    def _fuse_aiding(self, *, before_ns: int) -> None:
+        """Fuse the held measurements stamped before ``before_ns``, oldest first."""
+        due = sorted(a for a in self._aiding if a[0] < before_ns)
+        if not due:
+            return
+        self._aiding = [a for a in self._aiding if a[0] >= before_ns]
+        topics = ("dvl/twist", "pressure", "position_fix")
+        for _, kind, _, m in due:
+            try:
+                if kind == 0:
+                    self.ekf.update_dvl(m)
+                elif kind == 1:
+                    self.ekf.update_depth(m)
+                else:
+                    self.ekf.update_position(m)
+            except INPUT_ERRORS as exc:
+                self._bad(topics[kind], exc)
 
     # ------------------------------------------------------------ start-up
     def _initialize(self, m: ImuMeasurement) -> None:
@@ -244,7 +278,8 @@ class EkfNode(Node):
         cov[0:3] = p["initial_position_std"] ** 2
         if p["position_from_fix"]:
             cov[0:2] = 1000.0 ** 2
-        if p["depth_from_pressure"] and self._last_pressure is not None:
+        if (p["depth_from_pressure"] and self._last_pressure is not None
+                and self._last_pressure.t < m.t):
             sp = self.sensor_params
             depth = (self._last_pressure.pressure_pa - sp.pressure.atmospheric_pressure_pa) / (
                 sp.water_density * sp.gravity)

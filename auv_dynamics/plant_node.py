@@ -368,7 +368,6 @@ class PlantNode(Node):
         plant = self.plant
         timeout = self.step_timeout
         last_report = time.monotonic()
-        pending: tuple[Any, list[Any]] | None = None  # aiding of the previous step
         while not self._stop.is_set():
             t_ns = plant.time_ns
             stamp = convert.stamp_from_nanoseconds(t_ns)
@@ -382,10 +381,7 @@ class PlantNode(Node):
             with self._cond:
                 self._expected_ns = t_ns
                 self._published_ns = time.perf_counter_ns()
-            aiding = self._publish_step(stamp, defer_aiding=True)
-            if pending is not None:
-                self._publish_aiding(*pending)
-            pending = (stamp, aiding) if aiding else None
+            self._publish_step(stamp)
             with self._cond:
                 got = self._cond.wait_for(lambda t=t_ns: self._arrived(t),
                                           timeout if t_ns else self.first_step_timeout)
@@ -447,19 +443,14 @@ class PlantNode(Node):
                 last_report = time.monotonic()
                 self._report_status()
 
-    def _publish_step(self, stamp, *, defer_aiding: bool = False) -> list[Any]:
+    def _publish_step(self, stamp) -> None:
         """Publish ground truth, thruster state, tether and the sensors due at this step.
 
-        With ``defer_aiding`` (lockstep) the DVL, pressure and position-fix
-        measurements are returned instead of published; the lockstep loop sends
-        them, stamped with their sampling time t_k, right after the IMU of the
-        next step (a one-step sensor latency). The EKF node handles its inputs
-        one callback at a time, the IMU first when several are ready: aiding
-        published *after* ``imu_{k+1}`` is therefore always processed after
-        ``imu_{k+1}`` and, because it is already delivered while the EKF works
-        on that IMU, before ``imu_{k+2}``. Each odometry then depends only on
-        the stamps, never on which callback happened to fire first, and two runs
-        with the same seed match bit for bit.
+        The aiding measurements (DVL, pressure, fix) go out at once and the IMU
+        last. The EKF node fuses aiding at the first IMU sample stamped after
+        it; in lockstep the IMU of step k+1 comes a whole control round trip
+        after the aiding of step k, so each odometry depends on the stamps
+        alone and two runs with the same seed match bit for bit.
         """
         plant = self.plant
         imu = None
@@ -469,8 +460,7 @@ class PlantNode(Node):
                 imu = m
             else:
                 aiding.append(m)
-        if not defer_aiding:
-            self._publish_aiding(stamp, aiding)
+        self._publish_aiding(stamp, aiding)
         self.pub_truth.publish(convert.state_to_odometry(plant.state, stamp))
         self.pub_thrust.publish(convert.thrusts_to_joint_state(stamp, self.names,
                                                                plant.thrust_actual))
@@ -481,7 +471,6 @@ class PlantNode(Node):
                 stamp, imu.q_ned_frd, imu.gyro_frd, imu.specific_force_frd,
                 orientation_variance=imu.orientation_variance,
                 gyro_variance=imu.gyro_variance, accel_variance=imu.accel_variance))
-        return aiding if defer_aiding else []
 
     def _publish_aiding(self, stamp, measurements: list[Any]) -> None:
         for m in measurements:
