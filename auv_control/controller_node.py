@@ -38,8 +38,8 @@ from auv_control.reference import ReferenceSample, Trajectory, hold_sample
 from auv_dynamics.ros import convert
 from auv_dynamics.ros.diagnostics import ERROR, OK, WARN, Diagnostics
 from auv_dynamics.ros.node_main import run_node
+from auv_dynamics.ros.parameters import declare_all, parse_mapping
 from auv_dynamics.ros.parameters import descriptor as _descriptor
-from auv_dynamics.ros.parameters import parse_mapping
 from auv_dynamics.ros.qos import COMMAND_QOS, LATCHED_QOS
 from auv_dynamics.vehicle import load_vehicle
 
@@ -116,8 +116,7 @@ class ControllerNode(Node):
             ("diagnostics_period", 1.0, _descriptor("period of the status on /diagnostics [s]",
                                                     low=0.01, high=60.0)),
         ]
-        return {name: self.declare_parameter(name, default, desc).value
-                for name, default, desc in specs}
+        return declare_all(self, specs)
 
     # ------------------------------------------------------------- callbacks
     def _now_ns(self) -> int:

@@ -38,6 +38,7 @@ from auv_dynamics import quaternion as quat
 from auv_dynamics.ros import convert
 from auv_dynamics.ros.diagnostics import ERROR, OK, WARN, Diagnostics, make_status
 from auv_dynamics.ros.node_main import run_node
+from auv_dynamics.ros.parameters import declare_all
 from auv_dynamics.ros.parameters import descriptor as _descriptor
 from auv_dynamics.ros.qos import COMMAND_QOS, SENSOR_QOS
 from auv_dynamics.sensors import (
@@ -139,7 +140,7 @@ class EkfNode(Node):
             spec.append((name, float(getattr(defaults, name)), _descriptor(
                 f"{description} (default: the vehicle file)", low=-100.0 if name == "depth_bias"
                 else 0.0, high=100.0)))
-        out = {name: self.declare_parameter(name, default, d).value for name, default, d in spec}
+        out = declare_all(self, spec)
         position = [float(v) for v in out["initial_position_ned"]]
         if len(position) != 3 or not all(math.isfinite(v) for v in position):
             raise ValueError(f"parameter initial_position_ned must be 3 finite numbers, "

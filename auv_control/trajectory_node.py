@@ -58,6 +58,7 @@ from auv_dynamics import quaternion as quat
 from auv_dynamics.ros import convert
 from auv_dynamics.ros.diagnostics import ERROR, OK, WARN, Diagnostics
 from auv_dynamics.ros.node_main import run_node
+from auv_dynamics.ros.parameters import declare_all
 from auv_dynamics.ros.parameters import descriptor as _descriptor
 from auv_dynamics.ros.qos import COMMAND_QOS, LATCHED_QOS
 from auv_dynamics.vehicle import load_vehicle
@@ -147,8 +148,7 @@ class TrajectoryNode(Node):
             ("diagnostics_period", 1.0, _descriptor("period of the status on /diagnostics [s]",
                                                     low=0.01, high=60.0)),
         ]
-        return {name: self.declare_parameter(name, default, desc).value
-                for name, default, desc in specs}
+        return declare_all(self, specs)
 
     # ------------------------------------------------------------ planning
     def _now_ns(self) -> int:

@@ -37,6 +37,7 @@ from std_msgs.msg import Float64
 from auv_dynamics.ros import convert
 from auv_dynamics.ros.diagnostics import ERROR, OK, WARN, Diagnostics
 from auv_dynamics.ros.node_main import run_node
+from auv_dynamics.ros.parameters import declare_all
 from auv_dynamics.ros.parameters import descriptor as _descriptor
 from auv_dynamics.ros.qos import COMMAND_QOS
 from auv_dynamics.vehicle import load_vehicle
@@ -125,8 +126,7 @@ class AllocatorNode(Node):
             ("diagnostics_period", 1.0, _descriptor("period of the status on /diagnostics [s]",
                                                     low=0.01, high=60.0)),
         ]
-        out = {name: self.declare_parameter(name, default, desc).value
-               for name, default, desc in specs}
+        out = declare_all(self, specs)
         out["vehicle"] = self.get_parameter("vehicle").value
         return out
 

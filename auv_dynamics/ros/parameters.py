@@ -2,11 +2,15 @@
 
 from __future__ import annotations
 
+from collections.abc import Iterable
+from typing import Any
+
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
+from rclpy.node import Node
 
 from auv_dynamics.yamltext import parse_mapping
 
-__all__ = ["descriptor", "parse_mapping"]
+__all__ = ["declare_all", "descriptor", "parse_mapping"]
 
 
 def descriptor(
@@ -36,3 +40,10 @@ def descriptor(
             d.floating_point_range = [FloatingPointRange(from_value=float(low),
                                                          to_value=float(high))]
     return d
+
+
+def declare_all(node: Node, specs: Iterable[tuple[str, Any, ParameterDescriptor]]
+                ) -> dict[str, Any]:
+    """Declare ``(name, default, descriptor)`` parameters on ``node``; return their values."""
+    return {name: node.declare_parameter(name, default, desc).value
+            for name, default, desc in specs}
