@@ -622,6 +622,10 @@ def _wait_up(monitor: Monitor, graph: Graph, names: list[str], timeout: float,
         monitor.spin(0.1)
 
 
+#: How far past its duration (sim time) bringup waits for the plant's "done" diagnostic.
+PLANT_DONE_GRACE_NS = 5_000_000_000
+
+
 def _watch(scenario: Scenario, monitor: Monitor, graph: Graph, flag: dict[str, bool],
            args: argparse.Namespace, has_plant: bool, lockstep: bool) -> int:
     prog = monitor.progress
@@ -647,8 +651,12 @@ def _watch(scenario: Scenario, monitor: Monitor, graph: Graph, flag: dict[str, b
                   flush=True)
         if prog.plant_done:  # the plant reached its duration (sim time, any clock)
             sim_ns = max(sim_ns, duration_ns)
-        if duration_ns and sim_ns >= duration_ns:
-            graph.say(f"done: {sim_ns * 1e-9:.2f} s simulated in {now - wall_start:.1f} s")
+        # With a plant, its "done" ends the run (it logs its figures first); the grace
+        # only bounds the wait if that diagnostic is lost.
+        end_ns = duration_ns + (PLANT_DONE_GRACE_NS if has_plant and not prog.plant_done else 0)
+        if duration_ns and sim_ns >= end_ns:
+            graph.say(f"done: {min(sim_ns, duration_ns) * 1e-9:.2f} s simulated in "
+                      f"{now - wall_start:.1f} s")
             return 0
     graph.say("stopping (signal)")
     return 0

@@ -77,7 +77,8 @@ def _git_commit(root: Path) -> str:
         out = subprocess.run(["git", "-C", str(root), "rev-parse", "--short", "HEAD"],
                              capture_output=True, text=True, timeout=10, check=True)
         dirty = subprocess.run(["git", "-C", str(root), "status", "--porcelain", "--",
-                                "*.py", "*.yaml"], capture_output=True, text=True, timeout=10)
+                                "*.py", "*.yaml", ":!bags"], capture_output=True, text=True,
+                               timeout=10)
         return out.stdout.strip() + (" (with uncommitted changes)" if dirty.stdout.strip() else "")
     except (OSError, subprocess.SubprocessError):
         return "unknown"
