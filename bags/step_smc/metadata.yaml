@@ -2,7 +2,7 @@ rosbag2_bagfile_information:
   version: 9
   storage_identifier: mcap
   duration:
-    nanoseconds: 60000000000
+    nanoseconds: 59990000000
   starting_time:
     nanoseconds_since_epoch: 0
   message_count: 24001
@@ -126,7 +126,7 @@ rosbag2_bagfile_information:
     starting_time:
       nanoseconds_since_epoch: 0
     duration:
-      nanoseconds: 60000000000
+      nanoseconds: 59990000000
     message_count: 24001
   custom_data: null
   ros_distro: jazzy
