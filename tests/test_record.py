@@ -161,7 +161,6 @@ STEP_TOPICS = ["/auv/ground_truth/odometry", "/auv/imu/data", "/auv/odometry",
                "/auv/thrusters/state"]
 
 
-@pytest.mark.skipif(not Path(executable("auv-bringup")).exists(), reason="needs auv-bringup")
 def test_full_graph_in_lockstep_records_every_step(processes, ros_domain: int,
                                                    tmp_path: Path) -> None:
     """The whole graph (plant, EKF, controller, allocator, trajectory) at full lockstep speed."""
