@@ -272,7 +272,6 @@ class Progress:
     error_m: float | None = None
     errors: list[float] = field(default_factory=list)
     plant_done: bool = False
-    messages: int = 0
 
 
 class Monitor:
@@ -284,14 +283,15 @@ class Monitor:
         from rclpy.serialization import deserialize_message
         from trajectory_msgs.msg import MultiDOFJointTrajectory
 
-        from auv_dynamics.ros.qos import LATCHED_QOS, SENSOR_QOS
+        from auv_dynamics.ros.executor import LeanExecutor
+        from auv_dynamics.ros.qos import LATCHED_QOS, LATEST_ONLY_QOS
 
         self._rclpy = rclpy
         self.context = rclpy.Context()
         rclpy.init(context=self.context, args=[])
         self.node = Node("bringup", namespace=NAMESPACE, context=self.context,
                          start_parameter_services=False)
-        self.executor = rclpy.executors.SingleThreadedExecutor(context=self.context)
+        self.executor = LeanExecutor(context=self.context)
         self.executor.add_node(self.node)
         self.progress = Progress()
         self._deserialize = deserialize_message
@@ -302,13 +302,14 @@ class Monitor:
         self._odometry_type = Odometry
         self.node.create_subscription(MultiDOFJointTrajectory, "reference", self._on_reference,
                                       LATCHED_QOS)
-        self.node.create_subscription(Odometry, feedback_topic, self._on_truth, SENSOR_QOS,
+        self.node.create_subscription(Odometry, feedback_topic, self._on_truth, LATEST_ONLY_QOS,
                                       raw=True)
         from diagnostic_msgs.msg import DiagnosticArray
         self.node.create_subscription(DiagnosticArray, "/diagnostics", self._on_diagnostics, 50)
         if lockstep:
             from rosgraph_msgs.msg import Clock
-            self.node.create_subscription(Clock, "/clock", self._on_clock, 10, raw=True)
+            self.node.create_subscription(Clock, "/clock", self._on_clock, LATEST_ONLY_QOS,
+                                          raw=True)
 
     def _on_reference(self, msg) -> None:
         from auv_dynamics.ros import convert
@@ -328,7 +329,6 @@ class Monitor:
     def _on_truth(self, data: bytes) -> None:
         stamp = _cdr_stamp_ns(data)
         prog = self.progress
-        prog.messages += 1
         if prog.first_truth_ns is None:
             prog.first_truth_ns = stamp
             prog.first_truth_wall = time.monotonic()
@@ -354,13 +354,20 @@ class Monitor:
         return self._reference is not None
 
     def spin(self, seconds: float) -> None:
-        """Process callbacks for about ``seconds``."""
-        deadline = time.monotonic() + seconds
-        while True:
-            remaining = deadline - time.monotonic()
-            if remaining <= 0:
+        """Sleep for about ``seconds``, then take what arrived meanwhile.
+
+        The progress topics arrive every control step; spinning on them would
+        wake this process (and take a core from the graph) at every step. Their
+        readers keep only the latest message, so sampling a few times a second
+        loses nothing the display needs, and ``/diagnostics`` keeps its queue.
+        """
+        time.sleep(max(seconds, 0.0))
+        for _ in range(self._DRAIN):
+            if not self.executor.spin_once(timeout_sec=0.0):
                 return
-            self.executor.spin_once(timeout_sec=min(remaining, 0.05))
+
+    #: Bound of the wake-ups per sample (each takes every ready message).
+    _DRAIN = 50
 
     def running_nodes(self) -> set[str]:
         """Names of the nodes of namespace /auv in the ROS graph."""

@@ -9,6 +9,8 @@ import rclpy
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 
+from auv_dynamics.ros.executor import LeanExecutor
+
 
 def run_node(factory: Callable[[], Node], args: Sequence[str] | None = None) -> int:
     """Create the node with ``factory`` and spin it until Ctrl-C or shutdown.
@@ -21,7 +23,7 @@ def run_node(factory: Callable[[], Node], args: Sequence[str] | None = None) -> 
     code = 0
     try:
         node = factory()
-        rclpy.spin(node)
+        rclpy.spin(node, LeanExecutor())
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except (ValueError, OSError) as exc:

@@ -1,0 +1,220 @@
+"""A lean single-threaded executor for the graph's nodes.
+
+rclpy's ``SingleThreadedExecutor`` rebuilds its wait set from every entity of
+every node on each wake-up and runs each callback as a ``Task`` coroutine.
+Measured on the graph (``python -m auv_bringup_scripts.bench_graph``), that
+bookkeeping cost more than the nodes' own work: a lockstep step passes one
+message per hop, so each hop paid the whole rebuild.
+
+:class:`LeanExecutor` keeps the entity lists (rebuilt only when the node tells
+the executor that something was created or destroyed), reuses one wait set,
+and calls every ready callback directly, in the order rclpy would: timers,
+subscriptions, guard conditions, clients, services, then QoS-event waitables.
+It serves plain (synchronous) callbacks, which is what the nodes of this
+stack have; a callback that returns a coroutine is refused with an error
+rather than silently dropped.
+"""
+
+from __future__ import annotations
+
+import inspect
+from typing import Any
+
+from rclpy.exceptions import InvalidHandle
+from rclpy.executors import Executor, ExternalShutdownException, ShutdownException
+from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
+from rclpy.subscription import Subscription
+from rclpy.utilities import timeout_sec_to_nsec
+
+
+class LeanExecutor(Executor):
+    """Single-threaded executor: one reused wait set, synchronous callbacks."""
+
+    def __init__(self, *, context: Any = None) -> None:
+        super().__init__(context=context)
+        self._dirty = True
+        self._wait_set: Any = None
+        self._subscriptions: list[Subscription] = []
+        self._timers: list[Any] = []
+        self._clients: list[Any] = []
+        self._services: list[Any] = []
+        self._guards: list[Any] = []
+        self._waitables: list[Any] = []
+
+    # ------------------------------------------------------------ entity lists
+    def wake(self) -> None:
+        """Entities were created or destroyed (rclpy calls this): rebuild before the next wait."""
+        self._dirty = True
+        super().wake()
+
+    def add_node(self, node: Any) -> bool:
+        """Add a node; its entities join the next wait."""
+        self._dirty = True
+        return super().add_node(node)
+
+    def remove_node(self, node: Any) -> None:
+        """Remove a node; its entities leave the next wait."""
+        self._dirty = True
+        super().remove_node(node)
+
+    def _rebuild(self) -> None:
+        self._dirty = False
+        nodes = self.get_nodes()
+        self._subscriptions = [s for n in nodes for s in n.subscriptions]
+        self._timers = [t for n in nodes for t in n.timers]
+        self._clients = [c for n in nodes for c in n.clients]
+        self._services = [s for n in nodes for s in n.services]
+        self._guards = [g for n in nodes for g in n.guards] + [self._guard, self._sigint_gc]
+        self._waitables = [w for n in nodes for w in n.waitables]
+        counts = [len(self._subscriptions), len(self._guards), len(self._timers),
+                  len(self._clients), len(self._services), 0]
+        for waitable in self._waitables:
+            entities = waitable.get_num_entities()
+            counts[0] += entities.num_subscriptions
+            counts[1] += entities.num_guard_conditions
+            counts[2] += entities.num_timers
+            counts[3] += entities.num_clients
+            counts[4] += entities.num_services
+            counts[5] += entities.num_events
+        self._wait_set = _rclpy.WaitSet(*counts, self._context.handle)
+
+    def _fill(self) -> None:
+        wait_set = self._wait_set
+        wait_set.clear_entities()
+        for sub in self._subscriptions:
+            wait_set.add_subscription(sub.handle)
+        for client in self._clients:
+            wait_set.add_client(client.handle)
+        for srv in self._services:
+            wait_set.add_service(srv.handle)
+        for tmr in self._timers:
+            wait_set.add_timer(tmr.handle)
+        for gc in self._guards:
+            wait_set.add_guard_condition(gc.handle)
+        for waitable in self._waitables:
+            waitable.add_to_wait_set(wait_set)
+
+    # ------------------------------------------------------------ spinning
+    def spin_once(self, timeout_sec: float | None = None) -> bool:
+        """Wait up to ``timeout_sec`` (forever if None) and run every callback that is ready.
+
+        Returns whether anything was ready (so a caller can drain a queue with
+        ``while executor.spin_once(0.0): ...``).
+        """
+        if self._is_shutdown:
+            raise ShutdownException()
+        if not self._context.ok():
+            raise ExternalShutdownException()
+        for _ in range(2):  # a destroyed entity fails the fill once: rebuild and retry
+            if self._dirty or self._wait_set is None:
+                self._rebuild()
+            try:
+                self._fill()
+                break
+            except InvalidHandle:
+                self._dirty = True
+        else:
+            return False
+        wait_set = self._wait_set
+        wait_set.wait(timeout_sec_to_nsec(timeout_sec))
+        if self._is_shutdown:
+            raise ShutdownException()
+        if not self._context.ok():
+            raise ExternalShutdownException()
+        return self._dispatch(wait_set)
+
+    def _dispatch(self, wait_set: Any) -> bool:
+        ready_waitables = [w for w in self._waitables if w.is_ready(wait_set)]
+        timers = wait_set.get_ready_entities("timer")
+        if timers:
+            for tmr in self._timers:
+                if tmr.handle.pointer in timers:
+                    self._run_timer(tmr)
+        subs = wait_set.get_ready_entities("subscription")
+        if subs:
+            for sub in self._subscriptions:
+                if sub.handle.pointer in subs:
+                    self._run_subscription(sub)
+        guards = wait_set.get_ready_entities("guard_condition")
+        if guards:
+            for gc in self._guards:
+                if gc.handle.pointer in guards and gc.callback is not None:
+                    _call(gc.callback)
+        clients = wait_set.get_ready_entities("client")
+        if clients:
+            for client in self._clients:
+                if client.handle.pointer in clients:
+                    self._run_client(client)
+        services = wait_set.get_ready_entities("service")
+        if services:
+            for srv in self._services:
+                if srv.handle.pointer in services:
+                    self._run_service(srv)
+        for waitable in ready_waitables:
+            _drive(waitable.execute(waitable.take_data()))
+        return bool(ready_waitables or timers or subs or guards or clients or services)
+
+    @staticmethod
+    def _run_timer(tmr: Any) -> None:
+        try:
+            if not tmr.handle.is_timer_ready():
+                return  # cancelled since the wait
+            tmr.handle.call_timer()
+        except InvalidHandle:
+            return
+        _call(tmr.callback)
+
+    @staticmethod
+    def _run_subscription(sub: Subscription) -> None:
+        try:
+            taken = sub.handle.take_message(sub.msg_type, sub.raw)
+        except InvalidHandle:
+            return
+        if taken is None:
+            return
+        if sub._callback_type is Subscription.CallbackType.MessageOnly:
+            _call(sub.callback, taken[0])
+        else:
+            _call(sub.callback, *taken)
+
+    def _run_client(self, client: Any) -> None:
+        try:
+            header, response = client.handle.take_response(client.srv_type.Response)
+        except InvalidHandle:
+            return
+        if header is None:
+            return
+        try:
+            future = client.get_pending_request(header.request_id.sequence_number)
+        except KeyError:
+            return  # the request was cancelled
+        future._set_executor(self)
+        future.set_result(response)
+
+    @staticmethod
+    def _run_service(srv: Any) -> None:
+        try:
+            request, header = srv.handle.service_take_request(srv.srv_type.Request)
+        except InvalidHandle:
+            return
+        if header is None:
+            return
+        srv.send_response(_call(srv.callback, request, srv.srv_type.Response()), header)
+
+
+def _call(callback: Any, *args: Any) -> Any:
+    result = callback(*args)
+    if inspect.iscoroutine(result):
+        result.close()
+        raise TypeError(f"LeanExecutor runs plain callbacks; {callback!r} is a coroutine")
+    return result
+
+
+def _drive(coroutine: Any) -> None:
+    """Run a coroutine that never suspends (rclpy's QoS-event handlers) to its end."""
+    try:
+        coroutine.send(None)
+    except StopIteration:
+        return
+    coroutine.close()
+    raise TypeError("LeanExecutor: a waitable suspended; it needs rclpy's executors")

@@ -1,0 +1,118 @@
+"""LeanExecutor: subscriptions, timers, services, clients, entity changes, shutdown."""
+
+from __future__ import annotations
+
+import time
+
+import pytest
+import rclpy
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from std_msgs.msg import Float64
+from std_srvs.srv import Trigger
+
+from auv_dynamics.ros.executor import LeanExecutor
+
+
+@pytest.fixture
+def context(ros_domain):
+    ctx = rclpy.Context()
+    rclpy.init(context=ctx, args=[])
+    yield ctx
+    ctx.try_shutdown()
+
+
+def _spin_until(executor: LeanExecutor, condition, timeout: float = 5.0) -> bool:
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if condition():
+            return True
+        executor.spin_once(timeout_sec=0.05)
+    return condition()
+
+
+def test_subscription_timer_and_service_run(context) -> None:
+    node = Node("lean_test", context=context)
+    executor = LeanExecutor(context=context)
+    executor.add_node(node)
+    received: list[float] = []
+    ticks: list[int] = []
+    node.create_subscription(Float64, "value", lambda m: received.append(m.data), 10)
+    node.create_timer(0.02, lambda: ticks.append(1))
+    node.create_service(Trigger, "ping",
+                        lambda req, resp: setattr(resp, "success", True) or resp)
+    pub = node.create_publisher(Float64, "value", 10)
+    client = node.create_client(Trigger, "ping")
+    assert _spin_until(executor, lambda: pub.get_subscription_count() == 1)
+    assert _spin_until(executor, client.service_is_ready)
+    for k in range(5):
+        pub.publish(Float64(data=float(k)))
+    future = client.call_async(Trigger.Request())
+    assert _spin_until(executor, lambda: len(received) == 5 and future.done())
+    assert received == [0.0, 1.0, 2.0, 3.0, 4.0]
+    assert future.result().success
+    assert _spin_until(executor, lambda: len(ticks) >= 3)
+    executor.shutdown()
+    node.destroy_node()
+
+
+def test_entities_created_and_destroyed_while_spinning(context) -> None:
+    node = Node("lean_change", context=context)
+    executor = LeanExecutor(context=context)
+    executor.add_node(node)
+    got: dict[str, list[float]] = {"a": [], "b": []}
+    holder = {}
+
+    def on_a(msg: Float64) -> None:
+        got["a"].append(msg.data)
+        node.destroy_subscription(holder["a"])  # from inside its own callback
+        holder["b"] = node.create_subscription(Float64, "b", lambda m: got["b"].append(m.data),
+                                               10)
+
+    holder["a"] = node.create_subscription(Float64, "a", on_a, 10)
+    pub_a = node.create_publisher(Float64, "a", 10)
+    pub_b = node.create_publisher(Float64, "b", 10)
+    assert _spin_until(executor, lambda: pub_a.get_subscription_count() == 1)
+    pub_a.publish(Float64(data=1.0))
+    assert _spin_until(executor, lambda: "b" in holder and pub_b.get_subscription_count() == 1)
+    pub_a.publish(Float64(data=2.0))  # nobody listens any more
+    pub_b.publish(Float64(data=3.0))
+    assert _spin_until(executor, lambda: got["b"] == [3.0])
+    assert got["a"] == [1.0]
+    executor.shutdown()
+    node.destroy_node()
+
+
+def test_spin_once_reports_whether_work_was_done(context) -> None:
+    node = Node("lean_idle", context=context)
+    executor = LeanExecutor(context=context)
+    executor.add_node(node)
+    executor.spin_once(timeout_sec=0.0)  # the add_node wake-up
+    assert executor.spin_once(timeout_sec=0.0) is False
+    executor.shutdown()
+    node.destroy_node()
+
+
+def test_coroutine_callback_is_refused(context) -> None:
+    node = Node("lean_async", context=context)
+    executor = LeanExecutor(context=context)
+    executor.add_node(node)
+
+    async def later() -> None:
+        return None
+
+    node.create_timer(0.01, later)
+    with pytest.raises(TypeError, match="coroutine"):
+        _spin_until(executor, lambda: False, timeout=1.0)
+    executor.shutdown()
+    node.destroy_node()
+
+
+def test_context_shutdown_ends_spinning(context) -> None:
+    node = Node("lean_stop", context=context)
+    executor = LeanExecutor(context=context)
+    executor.add_node(node)
+    node.create_timer(0.01, context.shutdown)
+    with pytest.raises(ExternalShutdownException):
+        _spin_until(executor, lambda: False, timeout=2.0)
+    node.destroy_node()
