@@ -9,8 +9,10 @@ and prints:
   and the end-to-end latency from publishing the sensors to receiving the
   ``thrusters/command`` with the same stamp (p50, p99), both from the plant.
 
-Figures come from the plant's ``done`` log line. Nothing is asserted: this is
-a measurement, its numbers depend on the machine.
+Figures come from the plant's ``done`` log line. Each case runs ``--repeat``
+times (a shared virtual machine varies by +-10 % from run to run); the table
+gives the median and the range. Nothing is asserted: this is a measurement,
+its numbers depend on the machine.
 """
 
 from __future__ import annotations
@@ -77,6 +79,11 @@ def run_case(vehicle: str, rate: float, clock: str, duration: float, nav: str,
         return figures
 
 
+def _median_run(runs: list[dict[str, float]]) -> dict[str, float]:
+    """The run with the median real-time factor (its other figures go with it)."""
+    return sorted(runs, key=lambda r: r["rtf"])[len(runs) // 2]
+
+
 def main(argv: list[str] | None = None) -> int:
     """Print the benchmark table."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -90,23 +97,29 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--nav", choices=("ground_truth", "ekf"), default="ground_truth")
     parser.add_argument("--clock-every", type=int, default=1, metavar="N",
                         help="lockstep: the plant publishes /clock every N steps (default 1)")
+    parser.add_argument("--repeat", type=int, default=3,
+                        help="runs per case; the median and range are printed (default 3)")
     args = parser.parse_args(argv)
 
     print(f"lockstep real-time factor ({args.nav} feedback, {args.duration:g} s simulated, "
           f"/clock every {args.clock_every} step(s))")
-    print(f"{'vehicle':10s} {'rate Hz':>8s} {'RTF':>7s} {'timeouts':>9s} "
-          f"{'latency p50 ms':>15s} {'p99 ms':>8s}")
+    print(f"{'vehicle':10s} {'rate Hz':>8s} {'RTF median':>11s} {'range':>13s} "
+          f"{'timeouts':>9s} {'latency p50 ms':>15s} {'p99 ms':>8s}")
     failed = False
     for vehicle in args.vehicles:
         for rate in args.rates:
-            r = run_case(vehicle, rate, "lockstep", args.duration, args.nav,
-                         timeout=120 + 60 * args.duration, clock_every=args.clock_every)
-            if isinstance(r, str):
+            runs = [run_case(vehicle, rate, "lockstep", args.duration, args.nav,
+                             timeout=120 + 60 * args.duration, clock_every=args.clock_every)
+                    for _ in range(max(args.repeat, 1))]
+            bad = [r for r in runs if isinstance(r, str)]
+            if bad:
                 failed = True
-                print(f"{vehicle:10s} {rate:8g} {r}")
+                print(f"{vehicle:10s} {rate:8g} {bad[0]}")
                 continue
-            print(f"{vehicle:10s} {rate:8g} {r['rtf']:7.2f} {int(r['timeouts']):9d} "
-                  f"{r['lat50']:15.3f} {r['lat99']:8.3f}")
+            r = _median_run(runs)
+            rtfs = sorted(x["rtf"] for x in runs)
+            print(f"{vehicle:10s} {rate:8g} {r['rtf']:11.2f} {rtfs[0]:6.2f}-{rtfs[-1]:<6.2f} "
+                  f"{int(r['timeouts']):9d} {r['lat50']:15.3f} {r['lat99']:8.3f}")
     print(f"\nreal-time mode, 100 Hz, {args.real_duration:g} s ({args.nav} feedback)")
     print(f"{'vehicle':10s} {'jitter p50 ms':>14s} {'p99 ms':>8s} {'latency p50 ms':>15s} "
           f"{'p99 ms':>8s}")

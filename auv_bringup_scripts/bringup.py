@@ -305,7 +305,11 @@ class Monitor:
         self.node.create_subscription(Odometry, feedback_topic, self._on_truth, LATEST_ONLY_QOS,
                                       raw=True)
         from diagnostic_msgs.msg import DiagnosticArray
-        self.node.create_subscription(DiagnosticArray, "/diagnostics", self._on_diagnostics, 50)
+        from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+        late_joiner = QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE,
+                                 durability=DurabilityPolicy.TRANSIENT_LOCAL)
+        self.node.create_subscription(DiagnosticArray, "/diagnostics", self._on_diagnostics,
+                                      late_joiner)
         if lockstep:
             from rosgraph_msgs.msg import Clock
             self.node.create_subscription(Clock, "/clock", self._on_clock, LATEST_ONLY_QOS,

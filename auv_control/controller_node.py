@@ -75,7 +75,7 @@ class ControllerNode(Node):
         self.cmd_vel = np.zeros(6)
         self.cmd_vel_ns: int | None = None
         self.last_odometry_ns: int | None = None  # node clock at the last odometry
-        self.last_error = (math.nan, math.nan)
+        self._last_tracked: tuple[np.ndarray, ReferenceSample] | None = None
         self.counts = {"odometry": 0, "wrench": 0, "rejected": 0, "plans": 0, "stale": 0}
         self.last_problem = ""
         self.diag = Diagnostics(self)
@@ -163,15 +163,22 @@ class ControllerNode(Node):
             stamp_ns, x = convert.odometry_from_msg(msg)
             reference = self._reference(stamp_ns, x)
             tau = self.controller.compute(stamp_ns * 1e-9, x, reference)
-            self.last_error = (
-                float(np.linalg.norm(x[0:3] - reference.position)),
-                math.degrees(float(attitude_error_angle(x[None, 3:7],
-                                                        reference.quaternion[None, :])[0])))
+            self._last_tracked = (x, reference)  # the error is worked out when reported
         except (convert.MessageError, ValueError) as exc:
             self._reject("odometry", str(exc))
             tau = ZERO_WRENCH
         self.pub_wrench.publish(convert.wrench_stamped_to_msg(msg.header.stamp, tau))
         self.counts["wrench"] += 1
+
+    @property
+    def last_error(self) -> tuple[float, float]:
+        """Position (m) and attitude (deg) error of the last tracked odometry."""
+        if self._last_tracked is None:
+            return math.nan, math.nan
+        x, reference = self._last_tracked
+        return (float(np.linalg.norm(x[0:3] - reference.position)),
+                math.degrees(float(attitude_error_angle(x[None, 3:7],
+                                                        reference.quaternion[None, :])[0])))
 
     def _reference(self, stamp_ns: int, x: np.ndarray) -> ReferenceSample:
         if self.mode == "manual":

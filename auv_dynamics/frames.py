@@ -30,8 +30,6 @@ NED_TO_ENU = np.array([[0.0, 1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, -1.0]])
 FRD_TO_FLU = np.diag([1.0, -1.0, -1.0])
 
 _HALF_SQRT2 = 1.0 / math.sqrt(2.0)
-_Q_WORLD = np.array([0.0, _HALF_SQRT2, _HALF_SQRT2, 0.0])
-_Q_BODY = np.array([0.0, 1.0, 0.0, 0.0])
 
 
 def _vector3(v: ArrayLike) -> FloatArray:
@@ -41,10 +39,19 @@ def _vector3(v: ArrayLike) -> FloatArray:
     return arr
 
 
+def swap_world(x: float, y: float, z: float) -> tuple[float, float, float]:
+    """World vector NED <-> ENU on scalars (the message converters' hot path)."""
+    return y, x, -z
+
+
+def swap_body(x: float, y: float, z: float) -> tuple[float, float, float]:
+    """Body vector FRD <-> FLU on scalars (the message converters' hot path)."""
+    return x, -y, -z
+
+
 def ned_to_enu(v: ArrayLike) -> FloatArray:
     """World vector NED -> ENU (positions, velocities, forces)."""
-    x, y, z = _vector3(v)
-    return np.array([y, x, -z])
+    return np.array(swap_world(*_vector3(v)))
 
 
 enu_to_ned = ned_to_enu  # the change is its own inverse
@@ -53,8 +60,7 @@ enu_to_ned.__doc__ = "World vector ENU -> NED (the same swap as :func:`ned_to_en
 
 def frd_to_flu(v: ArrayLike) -> FloatArray:
     """Body vector FRD -> FLU (linear/angular velocity, force, torque)."""
-    x, y, z = _vector3(v)
-    return np.array([x, -y, -z])
+    return np.array(swap_body(*_vector3(v)))
 
 
 def flu_to_frd(v: ArrayLike) -> FloatArray:
@@ -67,7 +73,7 @@ def wrench_frd_to_flu(wrench: ArrayLike) -> FloatArray:
     w = np.array(wrench, dtype=float).reshape(-1)
     if w.shape != (6,):
         raise ValueError(f"expected a 6-vector wrench or twist, got shape {w.shape}")
-    return np.array([w[0], -w[1], -w[2], w[3], -w[4], -w[5]])
+    return np.array([*swap_body(*w[:3]), *swap_body(*w[3:])])
 
 
 wrench_flu_to_frd = wrench_frd_to_flu
@@ -75,16 +81,29 @@ twist_frd_to_flu = wrench_frd_to_flu
 twist_flu_to_frd = wrench_frd_to_flu
 
 
+def swap_attitude(w: float, x: float, y: float, z: float) -> tuple[float, float, float, float]:
+    """``q_T (x) q (x) q_F`` on scalars, scalar part made non-negative.
+
+    Expanding the two Hamilton products with ``q_T = [0, s, s, 0]`` (``s =
+    1/sqrt2``) and ``q_F = [0, 1, 0, 0]`` gives ``s [-(w+z), -(x+y), y-x,
+    z-w]``. The map is its own inverse (up to sign), so it converts NED/FRD to
+    ENU/FLU and back; the message converters call it on every odometry.
+    """
+    s = _HALF_SQRT2
+    rw, rx, ry, rz = -s * (w + z), -s * (x + y), s * (y - x), s * (z - w)
+    if rw < 0.0:
+        return -rw, -rx, -ry, -rz
+    return rw, rx, ry, rz
+
+
 def quaternion_ned_frd_to_enu_flu(q_ned_frd: ArrayLike) -> FloatArray:
     """Attitude body FRD->NED (scalar first) -> body FLU->ENU (scalar first)."""
-    q = quat.multiply(quat.multiply(_Q_WORLD, quat.as_quaternion(q_ned_frd)), _Q_BODY)
-    return q if q[0] >= 0.0 else -q
+    return np.array(swap_attitude(*quat.as_quaternion(q_ned_frd)))
 
 
 def quaternion_enu_flu_to_ned_frd(q_enu_flu: ArrayLike) -> FloatArray:
     """Attitude body FLU->ENU (scalar first) -> body FRD->NED (scalar first)."""
-    q = quat.multiply(quat.multiply(_Q_WORLD, quat.as_quaternion(q_enu_flu)), _Q_BODY)
-    return q if q[0] >= 0.0 else -q
+    return np.array(swap_attitude(*quat.as_quaternion(q_enu_flu)))
 
 
 def ros_to_internal_quaternion(xyzw: ArrayLike) -> FloatArray:

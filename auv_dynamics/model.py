@@ -264,21 +264,7 @@ class FossenModel:
         cor_a = _coriolis_times(self._m_a, nur)
         # M_A [v_c_b x omega, 0]
         ncd = (vcb * r - wcb * q, wcb * p - ucb * r, ucb * q - vcb * p, 0.0, 0.0, 0.0)
-        # restoring: R^T e3 = third row of R
-        wgt, buoy = self._weight, self._buoyancy
-        gx, gy, gz = r20, r21, r22
-        fgx, fgy, fgz = wgt * gx, wgt * gy, wgt * gz
-        fbx, fby, fbz = -buoy * gx, -buoy * gy, -buoy * gz
-        rgx, rgy, rgz = self._r_g
-        rbx, rby, rbz = self._r_b
-        g = (
-            -(fgx + fbx),
-            -(fgy + fby),
-            -(fgz + fbz),
-            -((rgy * fgz - rgz * fgy) + (rby * fbz - rbz * fby)),
-            -((rgz * fgx - rgx * fgz) + (rbz * fbx - rbx * fbz)),
-            -((rgx * fgy - rgy * fgx) + (rbx * fby - rby * fbx)),
-        )
+        g = self._restoring(r20, r21, r22)  # R^T e3 = third row of R
         dl, dq = self._d_lin, self._d_quad
         rhs = [0.0] * 6
         for i in range(6):
@@ -298,6 +284,39 @@ class FossenModel:
             0.5 * (-qy * p + qx * q + qw * r),
             *nu_dot,
         ]
+
+    def _restoring(self, gx: float, gy: float, gz: float) -> tuple[float, ...]:
+        """``g`` (6,) from the NED down axis in body ``(gx, gy, gz) = R^T e3``."""
+        wgt, buoy = self._weight, self._buoyancy
+        fgx, fgy, fgz = wgt * gx, wgt * gy, wgt * gz
+        fbx, fby, fbz = -buoy * gx, -buoy * gy, -buoy * gz
+        rgx, rgy, rgz = self._r_g
+        rbx, rby, rbz = self._r_b
+        return (
+            -(fgx + fbx),
+            -(fgy + fby),
+            -(fgz + fbz),
+            -((rgy * fgz - rgz * fgy) + (rby * fbz - rbz * fby)),
+            -((rgz * fgx - rgx * fgz) + (rbz * fbx - rbx * fbz)),
+            -((rgx * fgy - rgy * fgx) + (rbx * fby - rby * fbx)),
+        )
+
+    def bias_forces(self, q: ArrayLike, nu: ArrayLike
+                    ) -> tuple[list[float], list[float], tuple[float, ...]]:
+        """``(C(nu) nu, D(nu) nu, g(q))`` without current, on the fast scalar path.
+
+        The model-based controllers invert the model with these every control
+        step; the tests check them against the matrix methods.
+        """
+        qw, qx, qy, qz = (float(c) for c in q)
+        n = tuple(float(c) for c in nu)
+        cor = _coriolis_times(self._m_rb, n)
+        cor_a = _coriolis_times(self._m_a, n)
+        dl, dq = self._d_lin, self._d_quad
+        damping = [(dl[i] + dq[i] * abs(n[i])) * n[i] for i in range(6)]
+        g = self._restoring(2 * (qx * qz - qy * qw), 2 * (qy * qz + qx * qw),
+                            1 - 2 * (qx * qx + qy * qy))
+        return [a + b for a, b in zip(cor, cor_a, strict=True)], damping, g
 
     # -------------------------------------------------------------- integrate
     def step(

@@ -16,8 +16,12 @@ Clocks (docs/architecture.md, "Event-driven chain and lockstep"):
   so periods do not drift), stamps with the wall clock and holds the latest
   command (zero-order hold). It does not publish ``/clock``.
 
-The stepping runs on its own thread; the executor thread only receives
-messages and hands commands over through a condition variable.
+In lockstep the plant is event driven, all on the executor's thread: the
+command stamped ``t_k`` arrives, its callback integrates to ``t_{k+1}`` and
+publishes the next step, and a steady-clock timer (restarted every step)
+handles a missing command. No thread hand-over sits on the control chain.
+In real time the stepping runs on its own thread (absolute deadlines); the
+executor thread only receives messages and hands commands over under a lock.
 
 With ``nav: ground_truth`` the controller and trajectory nodes subscribe
 ``ground_truth/odometry`` by remapping (``-r odometry:=ground_truth/odometry``);
@@ -43,6 +47,8 @@ from geometry_msgs.msg import (
 )
 from nav_msgs.msg import Odometry
 from rcl_interfaces.msg import ParameterDescriptor
+from rclpy.clock import Clock as RosClock
+from rclpy.clock import ClockType
 from rclpy.exceptions import InvalidParameterTypeException, ParameterException
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
@@ -199,8 +205,19 @@ class PlantNode(Node):
         self._latency = deque(maxlen=5000)
         self._period_error = deque(maxlen=5000)
         self._wall_start = time.monotonic()
-        self._thread = threading.Thread(target=self._run, name="plant_step", daemon=True)
-        self._thread.start()
+        self._last_report = time.monotonic()
+        self._startup_deadline = time.monotonic() + self.startup_timeout
+        self._stable_since: float | None = None
+        self._thread: threading.Thread | None = None
+        self._step_timer = None
+        # wall-clock (steady) timers: the lockstep timeouts must not depend on simulated time
+        self._steady = RosClock(clock_type=ClockType.STEADY_TIME)
+        if self.lockstep:
+            self._startup_timer = self.create_timer(0.05, self._check_startup,
+                                                    clock=self._steady)
+        else:
+            self._thread = threading.Thread(target=self._run, name="plant_step", daemon=True)
+            self._thread.start()
         self.get_logger().info(
             f"plant: vehicle {vehicle.name}, {p['clock_mode']} at {p['rate']} Hz, "
             f"seed {p['seed']}, tether {p['tether_model']}, duration {p['duration']} s")
@@ -288,9 +305,11 @@ class PlantNode(Node):
             return
         with self._cond:
             self._latest = (stamp_ns, thrusts)
-            if self._published_ns is not None and stamp_ns == self._expected_ns:
+            due = self._published_ns is not None and stamp_ns == self._expected_ns
+            if due:
                 self._latency.append((time.perf_counter_ns() - self._published_ns) * 1e-9)
-            self._cond.notify()
+        if self.lockstep and due:
+            self._guarded(self._finish_step, thrusts)
 
     def _on_current(self, msg: Vector3Stamped) -> None:
         try:
@@ -306,20 +325,28 @@ class PlantNode(Node):
     _expected_ns = -1
 
     def _run(self) -> None:
+        """Real-time stepping thread."""
         try:
             self._wait_for_graph()
             self._wall_start = time.monotonic()
-            if self.lockstep:
-                self._run_lockstep()
-            else:
-                self._run_real()
+            self._run_real()
         except Exception as exc:  # noqa: BLE001 - a failed step must be reported, not hidden
-            if self._stop.is_set() or not self.context.ok():
-                return  # shutting down (Ctrl-C): publishers go away under the thread
-            self.failed = True
-            self.get_logger().error(f"plant stopped: {type(exc).__name__}: {exc}")
-            self._report(ERROR, f"plant stopped: {exc}")
-            self.context.try_shutdown()
+            self._fail(exc)
+
+    def _fail(self, exc: Exception) -> None:
+        if self._stop.is_set() or not self.context.ok():
+            return  # shutting down (Ctrl-C): publishers go away under the stepping
+        self.failed = True
+        self.get_logger().error(f"plant stopped: {type(exc).__name__}: {exc}")
+        self._report(ERROR, f"plant stopped: {exc}")
+        self.context.try_shutdown()
+
+    def _guarded(self, step, *args: Any) -> None:
+        """Run a lockstep action; a failure stops the plant with a clear error."""
+        try:
+            step(*args)
+        except Exception as exc:  # noqa: BLE001 - a failed step must be reported, not hidden
+            self._fail(exc)
 
     def _graph_ready(self) -> bool:
         in_graph = self.count_publishers("thrusters/command")
@@ -332,30 +359,32 @@ class PlantNode(Node):
                 return False
         return True
 
-    def _wait_for_graph(self) -> None:
-        """Before step 0: command publishers and every listed topic's readers matched.
+    def _startup_done(self, now: float) -> bool:
+        """Whether step 0 may start: command publishers and every listed topic's readers
+        matched, and stable for ``startup_settle`` s (or ``startup_timeout`` passed).
 
         Lockstep only works if the first sensor messages reach their readers, so
         the plant waits until the readers it sees in the graph are matched by its
-        publishers and the picture has been stable for ``startup_settle`` s.
+        publishers and the picture has been stable for a moment.
         """
         if self.startup_timeout <= 0.0:
-            return
-        deadline = time.monotonic() + self.startup_timeout
-        stable_since = None
-        while not self._stop.is_set():
-            now = time.monotonic()
-            if self._graph_ready():
-                stable_since = stable_since or now
-                if now - stable_since >= self.startup_settle:
-                    return
-            else:
-                stable_since = None
-            if now > deadline:
-                self.get_logger().warning(
-                    f"graph not ready after {self.startup_timeout} s (a thrusters/command "
-                    f"publisher and readers of {self.wait_for_subscribers}); stepping anyway")
-                return
+            return True
+        if self._graph_ready():
+            self._stable_since = self._stable_since or now
+            if now - self._stable_since >= self.startup_settle:
+                return True
+        else:
+            self._stable_since = None
+        if now > self._startup_deadline:
+            self.get_logger().warning(
+                f"graph not ready after {self.startup_timeout} s (a thrusters/command "
+                f"publisher and readers of {self.wait_for_subscribers}); stepping anyway")
+            return True
+        return False
+
+    def _wait_for_graph(self) -> None:
+        self._startup_deadline = time.monotonic() + self.startup_timeout
+        while not self._stop.is_set() and not self._startup_done(time.monotonic()):
             time.sleep(0.05)
 
     def _apply_pending(self) -> None:
@@ -364,43 +393,59 @@ class PlantNode(Node):
         if current is not None:
             self.plant.set_current_mean(current)
 
-    def _run_lockstep(self) -> None:
-        plant = self.plant
-        timeout = self.step_timeout
-        last_report = time.monotonic()
-        while not self._stop.is_set():
-            t_ns = plant.time_ns
-            stamp = convert.stamp_from_nanoseconds(t_ns)
-            finished = bool(self.duration_ns) and t_ns >= self.duration_ns
-            if finished or plant.step_index % self.clock_every == 0:
-                self.pub_clock.publish(Clock(clock=stamp))
-            if finished:
-                self._done()
-                return
-            self._apply_pending()
-            with self._cond:
-                self._expected_ns = t_ns
-                self._published_ns = time.perf_counter_ns()
-            self._publish_step(stamp)
-            with self._cond:
-                got = self._cond.wait_for(lambda t=t_ns: self._arrived(t),
-                                          timeout if t_ns else self.first_step_timeout)
-                latest = self._latest
-            if self._stop.is_set():
-                return
-            if got and latest is not None:
-                plant.set_command(latest[1])
-            else:
-                self._report_timeout(t_ns, latest)
-            plant.advance()
-            self.stats["steps"] += 1
-            now = time.monotonic()
-            if now - last_report > 1.0:
-                last_report = now
-                self._report_status()
+    # lockstep: start -> (begin step k -> command k or timeout -> finish step k) ...
+    def _check_startup(self) -> None:
+        if not self._startup_done(time.monotonic()):
+            return
+        self.destroy_timer(self._startup_timer)
+        self._wall_start = self._last_report = time.monotonic()
+        self._step_timer = self.create_timer(self.first_step_timeout, self._on_step_timeout,
+                                             clock=self._steady)
+        self._guarded(self._begin_step)
 
-    def _arrived(self, t_ns: int) -> bool:
-        return self._stop.is_set() or (self._latest is not None and self._latest[0] == t_ns)
+    def _begin_step(self) -> None:
+        """Publish ``/clock`` and the step's messages stamped ``t_k``; wait for its command."""
+        plant = self.plant
+        t_ns = plant.time_ns
+        stamp = convert.stamp_from_nanoseconds(t_ns)
+        finished = bool(self.duration_ns) and t_ns >= self.duration_ns
+        if finished or plant.step_index % self.clock_every == 0:
+            self.pub_clock.publish(Clock(clock=stamp))
+        if finished:
+            self.destroy_timer(self._step_timer)
+            self._done()
+            return
+        self._apply_pending()
+        with self._cond:
+            self._expected_ns = t_ns
+            self._published_ns = time.perf_counter_ns()
+        self._publish_step(stamp)
+        self._step_timer.reset()
+
+    def _finish_step(self, command: np.ndarray | None) -> None:
+        """Integrate to ``t_{k+1}`` with the command (None: hold the last one), go on."""
+        with self._cond:
+            self._expected_ns = -1
+        plant = self.plant
+        if command is not None:
+            plant.set_command(command)
+        if plant.step_index == 0:  # after step 0 the regular timeout applies
+            self.destroy_timer(self._step_timer)
+            self._step_timer = self.create_timer(self.step_timeout, self._on_step_timeout,
+                                                 clock=self._steady)
+        plant.advance()
+        self.stats["steps"] += 1
+        now = time.monotonic()
+        if now - self._last_report > 1.0:
+            self._last_report = now
+            self._report_status()
+        self._begin_step()
+
+    def _on_step_timeout(self) -> None:
+        if self._expected_ns < 0:
+            return  # the command came in the same wake-up; the step already moved on
+        self._report_timeout(self._expected_ns, self._latest)
+        self._guarded(self._finish_step, None)
 
     def _run_real(self) -> None:
         # a waiting executor thread must hand the GIL over quickly at a deadline
@@ -444,49 +489,61 @@ class PlantNode(Node):
                 self._report_status()
 
     def _publish_step(self, stamp) -> None:
-        """Publish ground truth, thruster state, tether and the sensors due at this step.
+        """Publish ground truth, the sensors due at this step, thruster state and tether.
 
-        The aiding measurements (DVL, pressure, fix) go out at once and the IMU
-        last. The EKF node fuses aiding at the first IMU sample stamped after
-        it; in lockstep the IMU of step k+1 comes a whole control round trip
-        after the aiding of step k, so each odometry depends on the stamps
-        alone and two runs with the same seed match bit for bit.
+        The messages that start the control chain go first: the ground truth
+        (feedback with ``nav: ground_truth``), then the IMU (it triggers the
+        EKF's odometry); the rest follows while the chain runs. The EKF fuses an
+        aiding measurement at the first IMU sample stamped *after* it, so the
+        order of arrival within a step cannot change what it computes, and two
+        runs with the same seed match bit for bit. A topic nobody reads is not
+        converted (``_wanted``); the sensor noise is drawn either way, so the
+        random sequence does not depend on who listens.
         """
         plant = self.plant
-        imu = None
+        measurements = plant.measure()
+        if self._wanted(self.pub_truth):
+            self.pub_truth.publish(convert.state_to_odometry(plant.state, stamp))
         aiding = []
-        for m in plant.measure():
-            if type(m).__name__ == "ImuMeasurement":
-                imu = m
-            else:
+        for m in measurements:
+            if type(m).__name__ != "ImuMeasurement":
                 aiding.append(m)
+            elif self._wanted(self.pub_imu):
+                self.pub_imu.publish(convert.imu_to_msg(
+                    stamp, m.q_ned_frd, m.gyro_frd, m.specific_force_frd,
+                    orientation_variance=m.orientation_variance,
+                    gyro_variance=m.gyro_variance, accel_variance=m.accel_variance))
         self._publish_aiding(stamp, aiding)
-        self.pub_truth.publish(convert.state_to_odometry(plant.state, stamp))
-        self.pub_thrust.publish(convert.thrusts_to_joint_state(stamp, self.names,
-                                                               plant.thrust_actual))
-        if self.pub_tether is not None:
+        if self._wanted(self.pub_thrust):
+            self.pub_thrust.publish(convert.thrusts_to_joint_state(stamp, self.names,
+                                                                   plant.thrust_actual))
+        if self.pub_tether is not None and self._wanted(self.pub_tether):
             self.pub_tether.publish(convert.wrench_stamped_to_msg(stamp, plant.tether_wrench))
-        if imu is not None:  # last: the IMU triggers the EKF's odometry
-            self.pub_imu.publish(convert.imu_to_msg(
-                stamp, imu.q_ned_frd, imu.gyro_frd, imu.specific_force_frd,
-                orientation_variance=imu.orientation_variance,
-                gyro_variance=imu.gyro_variance, accel_variance=imu.accel_variance))
+
+    @staticmethod
+    def _wanted(publisher) -> bool:
+        """Whether any reader is matched (building and sending a message costs ~50 us)."""
+        return publisher.get_subscription_count() > 0
 
     def _publish_aiding(self, stamp, measurements: list[Any]) -> None:
+        publishers = {"DvlMeasurement": self.pub_dvl, "PressureMeasurement": self.pub_pressure,
+                      "PositionFixMeasurement": self.pub_fix}
         for m in measurements:
             kind = type(m).__name__
+            if kind not in publishers:
+                raise PlantConfigError(f"unknown measurement type {kind}")
+            if not self._wanted(publishers[kind]):
+                continue
             if kind == "DvlMeasurement":
-                if m.valid:
+                if m.valid:  # a DVL without bottom lock sends nothing
                     self.pub_dvl.publish(convert.dvl_to_msg(stamp, m.velocity_frd, m.variance,
                                                             self.dvl_frame))
             elif kind == "PressureMeasurement":
                 self.pub_pressure.publish(convert.pressure_to_msg(stamp, m.pressure_pa,
                                                                   m.variance))
-            elif kind == "PositionFixMeasurement":
+            else:
                 self.pub_fix.publish(convert.position_fix_to_msg(stamp, m.p_ned,
                                                                  m.covariance_ned))
-            else:
-                raise PlantConfigError(f"unknown measurement type {kind}")
 
     def _report_timeout(self, t_ns: int, latest: tuple[int, np.ndarray] | None) -> None:
         self.stats["timeouts"] += 1
@@ -543,7 +600,7 @@ class PlantNode(Node):
         self._stop.set()
         with self._cond:
             self._cond.notify_all()
-        if self._thread.is_alive():
+        if self._thread is not None and self._thread.is_alive():
             self._thread.join(timeout=5.0)
         super().destroy_node()
 

@@ -14,6 +14,9 @@ A thin adapter around :class:`auv_thrusters.Allocator`:
 * Watchdog (node clock, sim-time aware): no accepted wrench for
   ``watchdog_timeout`` -> zero thrust stamped with the node clock and an ERROR on
   ``/diagnostics``, repeated every ``watchdog_period`` while the input is stale.
+  A deadline timer, restarted by every accepted wrench, fires exactly
+  ``watchdog_timeout`` after the last one, so the zero command is not late by
+  up to a check period.
 * ``failed_thrusters`` can be set at run time; unknown names are refused.
 * ``/diagnostics``: saturation, wrench error, failed thrusters, counters.
 """
@@ -98,6 +101,7 @@ class AllocatorNode(Node):
         self.create_subscription(WrenchStamped, "wrench/command", self._on_wrench, COMMAND_QOS)
         self.add_on_set_parameters_callback(self._on_set_parameters)
         self.create_timer(float(p["watchdog_period"]), self._check_watchdog)
+        self._deadline = self.create_timer(self.watchdog_timeout, self._check_watchdog)
         self.create_timer(float(p["diagnostics_period"]), self._report)
 
     def _declare_parameters(self) -> dict[str, Any]:
@@ -166,6 +170,7 @@ class AllocatorNode(Node):
         # Before the first /clock (sim time) the node clock reads 0: such a wrench must
         # not make the watchdog measure from time 0.
         self.last_receipt_ns = now_ns if now_ns > 0 else None
+        self._deadline.reset()
         self._publish(msg.header.stamp, result.thrusts, result.tau_achieved)
         self.counts["wrench"] += 1
         self.last_error = result.tau_error
@@ -189,7 +194,8 @@ class AllocatorNode(Node):
 
     def _publish(self, stamp: Any, thrusts: np.ndarray, achieved: np.ndarray) -> None:
         self.pub_thrusters.publish(convert.thrusts_to_joint_state(stamp, self.names, thrusts))
-        self.pub_achieved.publish(convert.wrench_stamped_to_msg(stamp, achieved))
+        if self.pub_achieved.get_subscription_count() > 0:  # a monitoring topic: skip if unread
+            self.pub_achieved.publish(convert.wrench_stamped_to_msg(stamp, achieved))
         for name, thrust in zip(self.names, thrusts, strict=True):
             if name in self.pub_single:
                 self.pub_single[name].publish(Float64(data=float(thrust)))
@@ -206,7 +212,7 @@ class AllocatorNode(Node):
             self.last_receipt_ns = None
             return
         age = (now_ns - since) * 1e-9
-        if age <= self.watchdog_timeout:
+        if age < self.watchdog_timeout:
             return
         self.counts["stale"] += 1
         self.allocator.reset()

@@ -204,6 +204,7 @@ def test_watchdog_zero_thrust_and_error_while_stale(processes, ros_node) -> None
     probe = Probe(ros_node, names)
     probe.wait_matched()
     stamp_ns = 4_000_000_000
+    sent_ns = time.time_ns()  # the node clock is the system clock here
     got = probe.send([30.0, 0.0, 0.0, 0.0, 0.0, 0.0], stamp_ns)
     assert np.abs(got.effort).max() > 1.0
     after = len(probe.thrusts)
@@ -218,6 +219,10 @@ def test_watchdog_zero_thrust_and_error_while_stale(processes, ros_node) -> None
     assert all(list(m.name) == list(names) and np.allclose(m.effort, 0.0) for m in zeros)
     stamps = [convert.stamp_to_nanoseconds(m.header.stamp) for m in zeros]
     assert all(b > a for a, b in zip(stamps, stamps[1:], strict=False))  # node clock stamps
+    # the deadline timer: the first zero comes the timeout after the wrench, not up to a
+    # check period (0.1 s) later
+    delay = (stamps[0] - sent_ns) * 1e-9
+    assert 0.3 <= delay < 0.36, delay
     # a fresh wrench is allocated again
     got = probe.send([30.0, 0.0, 0.0, 0.0, 0.0, 0.0], stamp_ns + 1)
     assert np.abs(got.effort).max() > 1.0

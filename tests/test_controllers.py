@@ -140,6 +140,10 @@ def test_model_terms_match_the_plant_and_scale(vehicles):
     # the plant driven by this wrench accelerates exactly by nu_dot
     x = make_state([0, 0, 0], q, nu)
     assert_allclose(model.derivative(x, tau)[7:13], nu_dot, atol=1e-10)
+    assert_allclose(model.derivative_reference(x, tau)[7:13], nu_dot, atol=1e-10)
+    c = model.coriolis_rigid_body(nu) + model.coriolis_added_mass(nu)
+    assert_allclose(terms.bias(q, nu), c @ nu + model.damping_matrix(nu) @ nu
+                    + model.restoring_forces(q), atol=1e-12)
     assert_allclose(terms.restoring(q), model.restoring_forces(q), atol=1e-12)
     wrong = ModelTerms(veh, {"M": 1.2, "D": 0.8})
     assert_allclose(wrong.M, 1.2 * model.M)

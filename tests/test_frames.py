@@ -73,3 +73,15 @@ def test_covariance_rotation_preserves_trace_and_maps_axes():
     assert_allclose(np.diag(out), [2.0, 1.0, 3.0, 5.0, 4.0, 6.0])
     with pytest.raises(ValueError, match="multiple of 3"):
         frames.rotate_covariance(np.eye(4), frames.NED_TO_ENU)
+
+
+def test_scalar_attitude_swap_is_the_product_q_t_q_q_f():
+    """The closed form equals q_T (x) q (x) q_F written as two Hamilton products."""
+    s = 1.0 / math.sqrt(2.0)
+    q_t, q_f = np.array([0.0, s, s, 0.0]), np.array([0.0, 1.0, 0.0, 0.0])
+    rng = np.random.default_rng(7)
+    for q in rng.normal(size=(200, 4)):
+        q = q / np.linalg.norm(q)
+        expected = quat.multiply(quat.multiply(q_t, q), q_f)
+        expected = expected if expected[0] >= 0.0 else -expected
+        assert_allclose(frames.swap_attitude(*q), expected, atol=1e-15)

@@ -192,22 +192,24 @@ def test_a_setpoint_sent_like_ros2_topic_pub_moves_the_vehicle(processes, ros_do
 
 def test_killing_the_controller_zeroes_thrust_and_bringup_names_it(processes, ros_domain,
                                                                    ros_node, tmp_path) -> None:
-    commands: list[tuple[float, np.ndarray]] = []
+    commands: list[tuple[float, np.ndarray]] = []  # (stamp = node clock = system time, efforts)
     ros_node.create_subscription(
         JointState, "/auv/thrusters/command",
-        lambda m: commands.append((time.monotonic(), np.array(m.effort))), COMMAND_QOS)
+        lambda m: commands.append((convert.stamp_to_seconds(m.header.stamp),
+                                   np.array(m.effort))), COMMAND_QOS)
     proc = _bringup(processes, ros_domain, tmp_path, "step", "--clock", "real", "--duration", "0",
                     "--keep-going")
     wait_until(lambda: any(np.any(c != 0.0) for _, c in commands[-5:]), 60.0, ros_node.spin,
                "non-zero thrust commands")
-    killed_at = time.monotonic()
+    killed_at = time.time()
     import os
     os.kill(_pids(tmp_path)["controller"], signal.SIGKILL)
     wait_until(lambda: any(t > killed_at and np.all(c == 0.0) for t, c in commands), 10.0,
                ros_node.spin, "zero thrust after the controller died")
     first_zero = min(t for t, c in commands if t > killed_at and np.all(c == 0.0))
     print(f"zero thrust {first_zero - killed_at:.3f} s after the controller was killed")
-    assert first_zero - killed_at < 2.0  # watchdog 0.5 s; the margin is for a loaded machine
+    # the allocator's deadline fires 0.5 s after the last wrench, which came before the kill
+    assert first_zero - killed_at <= 0.5 + 0.05  # + the timer callback's scheduling
     wait_until(lambda: "node 'controller' died" in processes.log("bringup"), 10.0,
                ros_node.spin, "bringup to report the dead node")
     processes.stop(proc)

@@ -486,6 +486,21 @@ def test_slerp_follows_the_shortest_arc() -> None:
     assert_allclose(abs(slerp(q0, q1, 1.0) @ q1), 1.0)
 
 
+def test_slerp_closed_form_equals_the_exp_log_form() -> None:
+    """q0 (x) exp(f log(q0* (x) q1)) on the shortest arc, for random pairs and fractions."""
+    rng = np.random.default_rng(3)
+    for _ in range(200):
+        q0, q1 = (quat.normalize(rng.normal(size=4)) for _ in range(2))
+        f = float(rng.uniform())
+        rel = quat.multiply(quat.conjugate(q0), q1)
+        rel = rel if rel[0] >= 0.0 else -rel
+        expected = quat.multiply(q0, quat.exp(f * quat.log(rel)))
+        got = slerp(q0, q1, f)
+        assert min(np.linalg.norm(got - expected), np.linalg.norm(got + expected)) < 1e-12
+    q = quat.from_euler(0.1, 0.2, 0.3)
+    assert_allclose(slerp(q, q, 0.4), q, atol=1e-15)
+
+
 def test_sampled_trajectory_validates_its_arrays() -> None:
     with pytest.raises(TrajectoryError, match="increasing"):
         SampledTrajectory([0.0, 0.0], np.zeros((2, 3)), [[1, 0, 0, 0]] * 2, np.zeros((2, 6)),

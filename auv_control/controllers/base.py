@@ -92,26 +92,16 @@ class ModelTerms:
         self.factors = {k: float(factors.get(k, 1.0)) for k in MISMATCH_KEYS}
         self.model = FossenModel(vehicle)
         self.M = self.factors["M"] * self.model.M
-        # g(q) is linear in z = R(q)^T e_3 (the NED down axis in body): g = G z. G is
-        # identified once from the model's own restoring_forces at three attitudes.
-        attitudes = [quat.IDENTITY, quat.from_euler(0.5, 0.0, 0.0),
-                     quat.from_euler(0.0, 0.5, 0.0)]
-        z = np.column_stack([quat.rotation_matrix(a)[2] for a in attitudes])
-        g = np.column_stack([self.model.restoring_forces(a) for a in attitudes])
-        self._g_matrix = self.factors["g"] * g @ np.linalg.inv(z)
 
     def bias(self, q: FloatArray, nu: FloatArray) -> FloatArray:
         """``C(nu) nu + D(nu) nu + g(q)`` with the mismatch factors applied."""
-        c = self.model.coriolis_rigid_body(nu) + self.model.coriolis_added_mass(nu)
-        d = self.model.damping_matrix(nu)
-        return (self.factors["C"] * (c @ nu) + self.factors["D"] * (d @ nu)
-                + self.restoring(q))
+        c, d, g = self.model.bias_forces(q, nu)
+        fc, fd, fg = self.factors["C"], self.factors["D"], self.factors["g"]
+        return np.array([fc * ci + fd * di + fg * gi for ci, di, gi in zip(c, d, g, strict=True)])
 
     def restoring(self, q: FloatArray) -> FloatArray:
         """``g(q)`` with its mismatch factor."""
-        w, x, y, z = q
-        down = np.array([2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)])
-        return self._g_matrix @ down
+        return self.factors["g"] * np.array(self.model.bias_forces(q, np.zeros(6))[2])
 
     def inverse_dynamics(self, q: FloatArray, nu: FloatArray, nu_dot: FloatArray) -> FloatArray:
         """``tau = M nu_dot + C(nu) nu + D(nu) nu + g(q)``."""
@@ -135,27 +125,46 @@ class QuaternionError:
                  "_omega_e")
 
     def __init__(self, x: FloatArray, ref: ReferenceSample) -> None:
-        p, q, nu = x[0:3], x[3:7], x[7:13]
-        r = quat.rotation_matrix(q)
-        r_d = quat.rotation_matrix(ref.quaternion)
-        v, omega = nu[:3], nu[3:]
-        v_d, w_d = ref.velocity[:3], ref.velocity[3:]
-        a_d, w_d_dot = ref.acceleration[:3], ref.acceleration[3:]
-        q_e = quat.multiply(quat.conjugate(ref.quaternion), q)
-        if q_e[0] < 0.0:
-            q_e = -q_e
-        r_e = r_d.T @ r
-        wd_body = r_e.T @ w_d
-        omega_e = omega - wd_body
-        self.e = np.concatenate([p - ref.position, quat.log(q_e)])
-        self.e_dot = np.concatenate([r @ v - r_d @ v_d, omega_e])
-        self._r = r
-        self._v = v
-        self._omega = omega
-        self._a_d_ned = r_d @ (a_d + cross(w_d, v_d))
-        self._wd_body = wd_body
-        self._wd_dot_body = r_e.T @ w_d_dot
-        self._omega_e = omega_e
+        # Scalar code: this runs once per control step and small-array numpy calls
+        # cost more than the arithmetic.
+        px, py, pz, qw, qx, qy, qz, u, v, w, wx, wy, wz = x.tolist()
+        r = _rotation(qw, qx, qy, qz)
+        dw, dx, dy, dz = ref.quaternion.tolist()
+        r_d = _rotation(dw, dx, dy, dz)
+        v_d = ref.velocity[:3].tolist()
+        w_d = ref.velocity[3:].tolist()
+        a_d = ref.acceleration[:3].tolist()
+        w_d_dot = ref.acceleration[3:].tolist()
+        # q_e = q_d* (x) q, shortest path
+        ew = dw * qw + dx * qx + dy * qy + dz * qz
+        ex = dw * qx - dx * qw - dy * qz + dz * qy
+        ey = dw * qy + dx * qz - dy * qw - dz * qx
+        ez = dw * qz - dx * qy + dy * qx - dz * qw
+        if ew < 0.0:
+            ew, ex, ey, ez = -ew, -ex, -ey, -ez
+        sin_half = math.sqrt(ex * ex + ey * ey + ez * ez)
+        scale = 2.0 if sin_half < 1e-12 else 2.0 * math.atan2(sin_half, ew) / sin_half
+        # R_e^T a = R^T R_d a
+        wd_body = _mat_t_vec(r, _mat_vec(r_d, w_d))
+        wd_dot_body = _mat_t_vec(r, _mat_vec(r_d, w_d_dot))
+        omega = (wx, wy, wz)
+        omega_e = [a - b for a, b in zip(omega, wd_body, strict=True)]
+        rv = _mat_vec(r, (u, v, w))
+        rv_d = _mat_vec(r_d, v_d)
+        p_d = ref.position.tolist()
+        self.e = np.array([px - p_d[0], py - p_d[1], pz - p_d[2],
+                           scale * ex, scale * ey, scale * ez])
+        self.e_dot = np.array([rv[0] - rv_d[0], rv[1] - rv_d[1], rv[2] - rv_d[2], *omega_e])
+        self._r = np.array(r)
+        self._v = x[7:10]
+        self._omega = x[10:13]
+        wd_x_vd = (w_d[1] * v_d[2] - w_d[2] * v_d[1], w_d[2] * v_d[0] - w_d[0] * v_d[2],
+                   w_d[0] * v_d[1] - w_d[1] * v_d[0])
+        self._a_d_ned = np.array(_mat_vec(r_d, [a + b for a, b in zip(a_d, wd_x_vd,
+                                                                       strict=True)]))
+        self._wd_body = np.array(wd_body)
+        self._wd_dot_body = np.array(wd_dot_body)
+        self._omega_e = np.array(omega_e)
 
     def body_acceleration(self, e_ddot: FloatArray) -> FloatArray:
         """``nu_dot`` that realises the error acceleration ``e_ddot`` (6,)."""
@@ -168,6 +177,23 @@ class QuaternionError:
         rt = self._r.T
         return (np.concatenate([rt @ self.e[:3], self.e[3:]]),
                 np.concatenate([rt @ self.e_dot[:3], self.e_dot[3:]]))
+
+
+def _rotation(w: float, x: float, y: float, z: float) -> tuple[tuple[float, ...], ...]:
+    """``R(q)`` as nested tuples (the unit quaternion is normalised first)."""
+    n = math.sqrt(w * w + x * x + y * y + z * z)
+    w, x, y, z = w / n, x / n, y / n, z / n
+    return ((1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)),
+            (2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)),
+            (2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)))
+
+
+def _mat_vec(m: tuple[tuple[float, ...], ...], a) -> list[float]:
+    return [row[0] * a[0] + row[1] * a[1] + row[2] * a[2] for row in m]
+
+
+def _mat_t_vec(m: tuple[tuple[float, ...], ...], a) -> list[float]:
+    return [m[0][j] * a[0] + m[1][j] * a[1] + m[2][j] * a[2] for j in range(3)]
 
 
 def euler_rate_matrix(euler: FloatArray) -> FloatArray:

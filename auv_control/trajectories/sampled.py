@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import numpy as np
@@ -15,12 +16,31 @@ FloatArray = NDArray[np.float64]
 
 
 def slerp(q0: ArrayLike, q1: ArrayLike, fraction: float) -> FloatArray:
-    """Spherical linear interpolation along the shortest arc from ``q0`` to ``q1``."""
-    a = quat.normalize(q0)
-    rel = quat.multiply(quat.conjugate(a), quat.normalize(q1))
-    if rel[0] < 0.0:
-        rel = -rel
-    return quat.normalize(quat.multiply(a, quat.exp(float(fraction) * quat.log(rel))))
+    """Spherical linear interpolation along the shortest arc from ``q0`` to ``q1``.
+
+    ``q0 (x) exp(f log(q0* (x) q1))`` written in its closed form
+    ``(sin((1-f) theta) q0 + sin(f theta) q1) / sin(theta)`` with
+    ``cos(theta) = |q0 . q1|`` (the controller samples the plan every step).
+    """
+    a = quat.normalize(q0).tolist()
+    b = quat.normalize(q1).tolist()
+    return np.array(_slerp_unit(a, b, float(fraction)))
+
+
+def _slerp_unit(a: list[float], b: list[float], f: float) -> list[float]:
+    dot = a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3]
+    if dot < 0.0:
+        b = [-c for c in b]
+        dot = -dot
+    if dot > 1.0 - 1e-12:  # the same attitude: no arc to follow
+        out = [ca + f * (cb - ca) for ca, cb in zip(a, b, strict=True)]
+    else:
+        theta = math.acos(dot)
+        sin_theta = math.sin(theta)
+        wa, wb = math.sin((1.0 - f) * theta) / sin_theta, math.sin(f * theta) / sin_theta
+        out = [wa * ca + wb * cb for ca, cb in zip(a, b, strict=True)]
+    norm = math.sqrt(sum(c * c for c in out))
+    return [c / norm for c in out]
 
 
 class SampledTrajectory:
@@ -67,6 +87,9 @@ class SampledTrajectory:
         self.velocities = arrays["velocities"]
         self.accelerations = arrays["accelerations"]
         self.duration = float(t[-1])
+        # one row per sample for a single interpolation per call: [p(3), v(6), a(6)]
+        self._rows = np.hstack([self.positions, self.velocities, self.accelerations])
+        self._unit_quaternions = q.tolist()
 
     @classmethod
     def from_msg(cls, msg: Any) -> SampledTrajectory:
@@ -87,14 +110,15 @@ class SampledTrajectory:
         if t >= self.duration:
             return hold_sample(self.positions[-1], self.quaternions[-1])
         k = int(np.searchsorted(self.times, t, side="right")) - 1
-        t0, t1 = self.times[k], self.times[k + 1]
+        t0, t1 = float(self.times[k]), float(self.times[k + 1])
         f = (t - t0) / (t1 - t0)
-        lerp = lambda a: (1.0 - f) * a[k] + f * a[k + 1]  # noqa: E731
+        row = (1.0 - f) * self._rows[k] + f * self._rows[k + 1]
+        q = self._unit_quaternions
         return ReferenceSample(
-            position=lerp(self.positions),
-            quaternion=slerp(self.quaternions[k], self.quaternions[k + 1], f),
-            velocity=lerp(self.velocities),
-            acceleration=lerp(self.accelerations),
+            position=row[0:3],
+            quaternion=np.array(_slerp_unit(q[k], q[k + 1], f)),
+            velocity=row[3:9],
+            acceleration=row[9:15],
         )
 
 

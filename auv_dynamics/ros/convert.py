@@ -31,8 +31,6 @@ from numpy.typing import ArrayLike, NDArray
 from sensor_msgs.msg import FluidPressure, Imu, JointState
 
 from auv_dynamics import frames
-from auv_dynamics import quaternion as quat
-from auv_dynamics.model import make_state
 
 FloatArray = NDArray[np.float64]
 
@@ -68,10 +66,23 @@ def stamp_to_seconds(stamp: Time) -> float:
 
 # ------------------------------------------------------------- primitives
 def _finite(values: Sequence[float], what: str) -> FloatArray:
-    arr = np.array(values, dtype=float)
-    if not np.all(np.isfinite(arr)):
-        raise MessageError(f"{what} contains NaN or inf")
-    return arr
+    return np.array(_finite_floats(values, what))
+
+
+def _finite_floats(values: Sequence[float], what: str) -> list[float]:
+    """The values as floats, refusing NaN/inf (plain loop: the per-message hot path)."""
+    out = [float(v) for v in values]
+    for v in out:
+        if not math.isfinite(v):
+            raise MessageError(f"{what} contains NaN or inf")
+    return out
+
+
+def _floats(a: ArrayLike, size: int) -> list[float]:
+    values = a.tolist() if isinstance(a, np.ndarray) else [float(v) for v in a]
+    if len(values) != size or (values and isinstance(values[0], list)):
+        values = np.asarray(a, dtype=float).reshape(size).tolist()
+    return values
 
 
 def vector3_to_array(v: Vector3 | Point, what: str = "vector") -> FloatArray:
@@ -81,20 +92,20 @@ def vector3_to_array(v: Vector3 | Point, what: str = "vector") -> FloatArray:
 
 def array_to_vector3(a: ArrayLike) -> Vector3:
     """Vector3 of a 3-array."""
-    x, y, z = (float(c) for c in np.asarray(a, dtype=float).reshape(3))
+    x, y, z = _floats(a, 3)
     return Vector3(x=x, y=y, z=z)
 
 
 def array_to_point(a: ArrayLike) -> Point:
     """Point of a 3-array."""
-    x, y, z = (float(c) for c in np.asarray(a, dtype=float).reshape(3))
+    x, y, z = _floats(a, 3)
     return Point(x=x, y=y, z=z)
 
 
 def quaternion_msg_from_ned_frd(q_ned_frd: ArrayLike) -> Quaternion:
     """ROS Quaternion (ENU/FLU, x y z w) of an internal NED/FRD attitude."""
-    x, y, z, w = frames.internal_to_ros_quaternion(frames.quaternion_ned_frd_to_enu_flu(q_ned_frd))
-    return Quaternion(x=float(x), y=float(y), z=float(z), w=float(w))
+    w, x, y, z = frames.swap_attitude(*_floats(q_ned_frd, 4))
+    return Quaternion(x=x, y=y, z=z, w=w)
 
 
 def quaternion_msg_to_ned_frd(msg: Quaternion, *, tolerance: float = 1e-2,
@@ -104,13 +115,20 @@ def quaternion_msg_to_ned_frd(msg: Quaternion, *, tolerance: float = 1e-2,
     A quaternion within ``tolerance`` of unit norm is normalised; one further
     off (for example the all-zero default) raises :class:`MessageError`.
     """
-    xyzw = _finite([msg.x, msg.y, msg.z, msg.w], what)
-    try:
-        q_enu_flu = quat.checked_unit(frames.ros_to_internal_quaternion(xyzw), tolerance=tolerance,
-                                      name=what)
-    except quat.QuaternionError as exc:
-        raise MessageError(str(exc)) from exc
-    return frames.quaternion_enu_flu_to_ned_frd(q_enu_flu)
+    return np.array(_attitude_from_msg(msg, tolerance, what))
+
+
+def _attitude_from_msg(msg: Quaternion, tolerance: float, what: str
+                       ) -> tuple[float, float, float, float]:
+    x, y, z, w = _finite_floats((msg.x, msg.y, msg.z, msg.w), what)
+    norm = math.sqrt(w * w + x * x + y * y + z * z)
+    if abs(norm - 1.0) > tolerance:
+        raise MessageError(f"{what} is not a unit quaternion (norm {norm:.6g})")
+    return frames.swap_attitude(w / norm, x / norm, y / norm, z / norm)
+
+
+def _vector3_from_msg(v: Vector3 | Point, what: str) -> list[float]:
+    return _finite_floats((v.x, v.y, v.z), what)
 
 
 def _check_frame(frame_id: str, expected: str | Sequence[str], what: str) -> None:
@@ -122,15 +140,19 @@ def _check_frame(frame_id: str, expected: str | Sequence[str], what: str) -> Non
 # ------------------------------------------------------------ pose, twist
 def pose_to_msg(p_ned: ArrayLike, q_ned_frd: ArrayLike) -> Pose:
     """Pose in ``map`` ENU / ``base_link`` FLU of an NED position and NED/FRD attitude."""
-    return Pose(position=array_to_point(frames.ned_to_enu(p_ned)),
-                orientation=quaternion_msg_from_ned_frd(q_ned_frd))
+    x, y, z = frames.swap_world(*_floats(p_ned, 3))
+    return Pose(position=Point(x=x, y=y, z=z), orientation=quaternion_msg_from_ned_frd(q_ned_frd))
 
 
 def pose_from_msg(msg: Pose, what: str = "pose") -> tuple[FloatArray, FloatArray]:
     """``(p_ned, q_ned_frd)`` of a Pose in ``map`` ENU."""
-    p_enu = vector3_to_array(msg.position, f"{what} position")
-    return frames.enu_to_ned(p_enu), quaternion_msg_to_ned_frd(msg.orientation,
-                                                               what=f"{what} orientation")
+    p, q = _pose_scalars(msg, what)
+    return np.array(p), np.array(q)
+
+
+def _pose_scalars(msg: Pose, what: str) -> tuple[tuple[float, ...], tuple[float, ...]]:
+    p_ned = frames.swap_world(*_vector3_from_msg(msg.position, f"{what} position"))
+    return p_ned, _attitude_from_msg(msg.orientation, 1e-2, f"{what} orientation")
 
 
 def pose_stamped_from_msg(msg: PoseStamped, what: str = "setpoint"
@@ -143,22 +165,36 @@ def pose_stamped_from_msg(msg: PoseStamped, what: str = "setpoint"
 
 def twist_to_msg(nu_frd: ArrayLike) -> Twist:
     """Twist (FLU) of a body velocity ``[u v w p q r]`` in FRD."""
-    flu = frames.twist_frd_to_flu(nu_frd)
-    return Twist(linear=array_to_vector3(flu[:3]), angular=array_to_vector3(flu[3:]))
+    linear, angular = _body_pair_to_vectors(nu_frd)
+    return Twist(linear=linear, angular=angular)
 
 
 def twist_from_msg(msg: Twist, what: str = "twist") -> FloatArray:
     """Body velocity ``[u v w p q r]`` FRD of a Twist in FLU."""
-    flu = np.concatenate([vector3_to_array(msg.linear, f"{what} linear"),
-                          vector3_to_array(msg.angular, f"{what} angular")])
-    return frames.twist_flu_to_frd(flu)
+    return np.array(_body_pair_from_msg(msg.linear, msg.angular, f"{what} linear",
+                                        f"{what} angular"))
+
+
+def _body_pair_to_vectors(a: ArrayLike) -> tuple[Vector3, Vector3]:
+    """Two FLU Vector3 of a 6-vector FRD twist or wrench."""
+    u, v, w, p, q, r = _floats(a, 6)
+    x, y, z = frames.swap_body(u, v, w)
+    ax, ay, az = frames.swap_body(p, q, r)
+    return Vector3(x=x, y=y, z=z), Vector3(x=ax, y=ay, z=az)
+
+
+def _body_pair_from_msg(first: Vector3, second: Vector3, what_first: str, what_second: str
+                        ) -> tuple[float, ...]:
+    """FRD 6-vector of two FLU Vector3 (twist or wrench), refusing NaN/inf."""
+    return (*frames.swap_body(*_vector3_from_msg(first, what_first)),
+            *frames.swap_body(*_vector3_from_msg(second, what_second)))
 
 
 # ----------------------------------------------------------------- wrench
 def wrench_to_msg(tau_frd: ArrayLike) -> Wrench:
     """Wrench (FLU) of a body wrench ``[X Y Z K M N]`` FRD."""
-    flu = frames.wrench_frd_to_flu(tau_frd)
-    return Wrench(force=array_to_vector3(flu[:3]), torque=array_to_vector3(flu[3:]))
+    force, torque = _body_pair_to_vectors(tau_frd)
+    return Wrench(force=force, torque=torque)
 
 
 def wrench_stamped_to_msg(stamp: Time, tau_frd: ArrayLike, frame_id: str = BODY_FRAME
@@ -172,9 +208,8 @@ def wrench_stamped_to_msg(stamp: Time, tau_frd: ArrayLike, frame_id: str = BODY_
 
 def wrench_from_msg(msg: Wrench, what: str = "wrench") -> FloatArray:
     """Body wrench FRD of a Wrench in FLU, refusing NaN/inf."""
-    flu = np.concatenate([vector3_to_array(msg.force, f"{what} force"),
-                          vector3_to_array(msg.torque, f"{what} torque")])
-    return frames.wrench_flu_to_frd(flu)
+    return np.array(_body_pair_from_msg(msg.force, msg.torque, f"{what} force",
+                                        f"{what} torque"))
 
 
 def wrench_stamped_from_msg(msg: WrenchStamped, what: str = "wrench/command"
@@ -200,13 +235,13 @@ def state_to_odometry(
     ``twist_covariance_frd`` is 6x6 over the FRD body twist. Both are rotated
     into the message frames.
     """
-    x = np.asarray(x, dtype=float)
+    values = _floats(x, 13)
     msg = Odometry()
     msg.header.stamp = stamp
     msg.header.frame_id = frame_id
     msg.child_frame_id = child_frame_id
-    msg.pose.pose = pose_to_msg(x[0:3], x[3:7])
-    msg.twist.twist = twist_to_msg(x[7:13])
+    msg.pose.pose = pose_to_msg(values[0:3], values[3:7])
+    msg.twist.twist = twist_to_msg(values[7:13])
     if pose_covariance_ned is not None:
         cov = frames.rotate_covariance(pose_covariance_ned, frames.NED_TO_ENU)
         msg.pose.covariance = [float(c) for c in cov.reshape(36)]
@@ -218,9 +253,10 @@ def state_to_odometry(
 
 def odometry_from_msg(msg: Odometry, what: str = "odometry") -> tuple[int, FloatArray]:
     """``(stamp_ns, x)`` with ``x = [p_ned, q_ned_frd, nu_frd]`` of an Odometry message."""
-    p, q = pose_from_msg(msg.pose.pose, what)
-    nu = twist_from_msg(msg.twist.twist, what)
-    return stamp_to_nanoseconds(msg.header.stamp), make_state(p, q, nu)
+    p, q = _pose_scalars(msg.pose.pose, what)
+    twist = msg.twist.twist
+    nu = _body_pair_from_msg(twist.linear, twist.angular, f"{what} linear", f"{what} angular")
+    return stamp_to_nanoseconds(msg.header.stamp), np.array((*p, *q, *nu))
 
 
 def odometry_covariances_from_msg(msg: Odometry) -> tuple[FloatArray, FloatArray]:
@@ -256,12 +292,20 @@ def imu_to_msg(
         msg.orientation_covariance[0] = -1.0
     else:
         msg.orientation = quaternion_msg_from_ned_frd(q_ned_frd)
-        msg.orientation_covariance = [float(v) for v in np.eye(3).reshape(9) * orientation_variance]
-    msg.angular_velocity = array_to_vector3(frames.frd_to_flu(gyro_frd))
-    msg.angular_velocity_covariance = [float(v) for v in np.eye(3).reshape(9) * gyro_variance]
-    msg.linear_acceleration = array_to_vector3(frames.frd_to_flu(specific_force_frd))
-    msg.linear_acceleration_covariance = [float(v) for v in np.eye(3).reshape(9) * accel_variance]
+        msg.orientation_covariance = _isotropic3(orientation_variance)
+    x, y, z = frames.swap_body(*_floats(gyro_frd, 3))
+    msg.angular_velocity = Vector3(x=x, y=y, z=z)
+    msg.angular_velocity_covariance = _isotropic3(gyro_variance)
+    x, y, z = frames.swap_body(*_floats(specific_force_frd, 3))
+    msg.linear_acceleration = Vector3(x=x, y=y, z=z)
+    msg.linear_acceleration_covariance = _isotropic3(accel_variance)
     return msg
+
+
+def _isotropic3(variance: float) -> list[float]:
+    """Row-major 3x3 ``variance * I``."""
+    v = float(variance)
+    return [v, 0.0, 0.0, 0.0, v, 0.0, 0.0, 0.0, v]
 
 
 def imu_from_msg(msg: Imu) -> tuple[int, FloatArray | None, FloatArray, FloatArray]:

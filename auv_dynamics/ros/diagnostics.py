@@ -7,6 +7,7 @@ from typing import Any
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
 #: Diagnostic levels as integers (``DiagnosticStatus`` stores them as one byte).
 OK = 0
@@ -32,12 +33,19 @@ def make_status(
     return status
 
 
+#: Reliable, keep-last 10, transient local: volatile readers (rqt, aggregators) match,
+#: and a reader that asks for transient local (bringup) still gets a node's last
+#: statuses if it matched late, the plant's "done" above all.
+DIAGNOSTICS_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE,
+                             durability=DurabilityPolicy.TRANSIENT_LOCAL)
+
+
 class Diagnostics:
     """Publishes this node's statuses on ``/diagnostics`` (absolute topic)."""
 
     def __init__(self, node: Node) -> None:
         self._node = node
-        self._publisher = node.create_publisher(DiagnosticArray, "/diagnostics", 10)
+        self._publisher = node.create_publisher(DiagnosticArray, "/diagnostics", DIAGNOSTICS_QOS)
 
     def publish(self, *statuses: DiagnosticStatus) -> None:
         """Publish the given statuses in one array stamped with the node clock."""
