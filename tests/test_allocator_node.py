@@ -206,6 +206,7 @@ def test_watchdog_zero_thrust_and_error_while_stale(processes, ros_node) -> None
     stamp_ns = 4_000_000_000
     sent_ns = time.time_ns()  # the node clock is the system clock here
     got = probe.send([30.0, 0.0, 0.0, 0.0, 0.0, 0.0], stamp_ns)
+    replied_ns = time.time_ns()  # the allocator took the wrench between sent_ns and now
     assert np.abs(got.effort).max() > 1.0
     after = len(probe.thrusts)
 
@@ -213,16 +214,22 @@ def test_watchdog_zero_thrust_and_error_while_stale(processes, ros_node) -> None
         return [m for m in probe.thrusts[after:]
                 if convert.stamp_to_nanoseconds(m.header.stamp) != stamp_ns]
 
+    def zeros_since_sent():
+        return [convert.stamp_to_nanoseconds(m.header.stamp) for m in probe.thrusts
+                if convert.stamp_to_nanoseconds(m.header.stamp) not in (stamp_ns,)
+                and np.allclose(m.effort, 0.0)]
+
     probe.wait(lambda: len(zero_commands()) >= 3, 10.0, "repeated zero commands")
     probe.wait(lambda: probe.has_status(ERROR, "stale"), 10.0, "the stale error")
     zeros = zero_commands()
     assert all(list(m.name) == list(names) and np.allclose(m.effort, 0.0) for m in zeros)
     stamps = [convert.stamp_to_nanoseconds(m.header.stamp) for m in zeros]
     assert all(b > a for a, b in zip(stamps, stamps[1:], strict=False))  # node clock stamps
-    # the deadline timer: the first zero comes the timeout after the wrench, not up to a
-    # check period (0.1 s) later
-    delay = (stamps[0] - sent_ns) * 1e-9
-    assert 0.3 <= delay < 0.36, delay
+    # the deadline timer: the first zero comes the timeout after the wrench was taken, not
+    # up to a check period (0.1 s) later; zeros stamped before the reply predate the wrench
+    first_zero = min(t for t in zeros_since_sent() if t > replied_ns)
+    assert first_zero - sent_ns >= 300_000_000
+    assert first_zero - replied_ns < 330_000_000, (first_zero - replied_ns) * 1e-9
     # a fresh wrench is allocated again
     got = probe.send([30.0, 0.0, 0.0, 0.0, 0.0, 0.0], stamp_ns + 1)
     assert np.abs(got.effort).max() > 1.0
