@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import time
 
 import numpy as np
 import pytest
@@ -109,7 +110,10 @@ def test_wrench_per_odometry_with_copied_stamp_tracks_the_plan(processes, ros_no
     x = make_state([0.4, -0.2, 2.3], quat.from_euler(0.05, 0.0, 0.3), [0.1, 0, 0, 0, 0, 0.02])
     matched = False
     stamps = []
-    for k in range(40):
+    deadline = time.monotonic() + 10.0  # the latched plan may take a moment to arrive
+    for k in range(100_000):
+        if time.monotonic() > deadline:
+            break
         stamp_ns = 3_000_000_000 + k * 10_000_000
         sent = probe.send_odometry(x, stamp_ns)
         stamps.append(stamp_ns)

@@ -31,7 +31,9 @@ def test_report_on_the_reference_bag_gives_the_documented_metrics(case):
         if key in MACHINE_KEYS:
             continue
         if isinstance(value, float) and not math.isnan(value):
-            assert got[key] == pytest.approx(value, rel=1e-9, abs=1e-12), key
+            # rel 1e-6: an attitude RMS of 1e-3 deg comes from quaternions that differ by
+            # ~1e-5, so rounding at 1e-16 in the frame conversion moves it by ~1e-8 relative
+            assert got[key] == pytest.approx(value, rel=1e-6, abs=1e-12), key
         else:
             assert got[key] == value, key
 
