@@ -308,15 +308,19 @@ class FossenModel:
         The model-based controllers invert the model with these every control
         step; the tests check them against the matrix methods.
         """
-        qw, qx, qy, qz = (float(c) for c in q)
         n = tuple(float(c) for c in nu)
         cor = _coriolis_times(self._m_rb, n)
         cor_a = _coriolis_times(self._m_a, n)
         dl, dq = self._d_lin, self._d_quad
         damping = [(dl[i] + dq[i] * abs(n[i])) * n[i] for i in range(6)]
-        g = self._restoring(2 * (qx * qz - qy * qw), 2 * (qy * qz + qx * qw),
-                            1 - 2 * (qx * qx + qy * qy))
-        return [a + b for a, b in zip(cor, cor_a, strict=True)], damping, g
+        return ([a + b for a, b in zip(cor, cor_a, strict=True)], damping,
+                self.restoring_scalar(q))
+
+    def restoring_scalar(self, q: ArrayLike) -> tuple[float, ...]:
+        """``g(q)`` (6,) on the fast scalar path (:meth:`restoring_forces` is the matrix form)."""
+        qw, qx, qy, qz = (float(c) for c in q)
+        return self._restoring(2 * (qx * qz - qy * qw), 2 * (qy * qz + qx * qw),
+                               1 - 2 * (qx * qx + qy * qy))
 
     # -------------------------------------------------------------- integrate
     def step(

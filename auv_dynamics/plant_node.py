@@ -185,6 +185,9 @@ class PlantNode(Node):
                            if self.plant.tether is not None else None)
         self.sub_command = self.create_subscription(JointState, "thrusters/command",
                                                     self._on_command, COMMAND_QOS)
+        self._aiding_publishers = {"DvlMeasurement": self.pub_dvl,
+                                   "PressureMeasurement": self.pub_pressure,
+                                   "PositionFixMeasurement": self.pub_fix}
         self._publishers_by_topic = {
             "imu/data": self.pub_imu, "dvl/twist": self.pub_dvl, "pressure": self.pub_pressure,
             "position_fix": self.pub_fix, "ground_truth/odometry": self.pub_truth,
@@ -196,7 +199,8 @@ class PlantNode(Node):
                                    f"of the plant ({sorted(self._publishers_by_topic)})")
         self.create_subscription(Vector3Stamped, "current", self._on_current, COMMAND_QOS)
 
-        self._cond = threading.Condition()
+        # guards what the executor thread hands the real-time stepping thread
+        self._lock = threading.Lock()
         self._latest: tuple[int, np.ndarray] | None = None  # (stamp_ns, thrusts)
         self._pending_current: np.ndarray | None = None
         self._published_ns: int | None = None  # wall time the step's sensors went out
@@ -303,7 +307,7 @@ class PlantNode(Node):
             self._report(WARN, f"thrusters/command rejected, previous command held: {exc}",
                              {"rejected": self.stats["rejected"]})
             return
-        with self._cond:
+        with self._lock:
             self._latest = (stamp_ns, thrusts)
             due = self._published_ns is not None and stamp_ns == self._expected_ns
             if due:
@@ -317,7 +321,7 @@ class PlantNode(Node):
         except convert.MessageError as exc:
             self._report(WARN, f"current rejected: {exc}")
             return
-        with self._cond:
+        with self._lock:
             self._pending_current = current
         self.get_logger().info(f"current set to {current.round(3).tolist()} m/s NED")
 
@@ -388,7 +392,7 @@ class PlantNode(Node):
             time.sleep(0.05)
 
     def _apply_pending(self) -> None:
-        with self._cond:
+        with self._lock:
             current, self._pending_current = self._pending_current, None
         if current is not None:
             self.plant.set_current_mean(current)
@@ -416,7 +420,7 @@ class PlantNode(Node):
             self._done()
             return
         self._apply_pending()
-        with self._cond:
+        with self._lock:
             self._expected_ns = t_ns
             self._published_ns = time.perf_counter_ns()
         self._publish_step(stamp)
@@ -424,7 +428,7 @@ class PlantNode(Node):
 
     def _finish_step(self, command: np.ndarray | None) -> None:
         """Integrate to ``t_{k+1}`` with the command (None: hold the last one), go on."""
-        with self._cond:
+        with self._lock:
             self._expected_ns = -1
         plant = self.plant
         if command is not None:
@@ -470,12 +474,12 @@ class PlantNode(Node):
                 self._period_error.append(abs((now - last_step) - period_ns) * 1e-9)
             last_step = now
             self._apply_pending()
-            with self._cond:
+            with self._lock:
                 latest = self._latest
             if latest is not None:
                 plant.set_command(latest[1])
             stamp = self.get_clock().now().to_msg()
-            with self._cond:
+            with self._lock:
                 self._expected_ns = convert.stamp_to_nanoseconds(stamp)
                 self._published_ns = time.perf_counter_ns()
             self._publish_step(stamp)
@@ -526,13 +530,11 @@ class PlantNode(Node):
         return publisher.get_subscription_count() > 0
 
     def _publish_aiding(self, stamp, measurements: list[Any]) -> None:
-        publishers = {"DvlMeasurement": self.pub_dvl, "PressureMeasurement": self.pub_pressure,
-                      "PositionFixMeasurement": self.pub_fix}
         for m in measurements:
             kind = type(m).__name__
-            if kind not in publishers:
+            if kind not in self._aiding_publishers:
                 raise PlantConfigError(f"unknown measurement type {kind}")
-            if not self._wanted(publishers[kind]):
+            if not self._wanted(self._aiding_publishers[kind]):
                 continue
             if kind == "DvlMeasurement":
                 if m.valid:  # a DVL without bottom lock sends nothing
@@ -598,8 +600,6 @@ class PlantNode(Node):
     def destroy_node(self) -> None:
         """Stop the stepping thread, then destroy the node."""
         self._stop.set()
-        with self._cond:
-            self._cond.notify_all()
         if self._thread is not None and self._thread.is_alive():
             self._thread.join(timeout=5.0)
         super().destroy_node()

@@ -22,6 +22,13 @@ def context(ros_domain):
     ctx.try_shutdown()
 
 
+def _node_and_executor(context, name: str) -> tuple[Node, LeanExecutor]:
+    node = Node(name, context=context)
+    executor = LeanExecutor(context=context)
+    executor.add_node(node)
+    return node, executor
+
+
 def _spin_until(executor: LeanExecutor, condition, timeout: float = 5.0) -> bool:
     deadline = time.monotonic() + timeout
     while time.monotonic() < deadline:
@@ -32,9 +39,7 @@ def _spin_until(executor: LeanExecutor, condition, timeout: float = 5.0) -> bool
 
 
 def test_subscription_timer_and_service_run(context) -> None:
-    node = Node("lean_test", context=context)
-    executor = LeanExecutor(context=context)
-    executor.add_node(node)
+    node, executor = _node_and_executor(context, "lean_test")
     received: list[float] = []
     ticks: list[int] = []
     node.create_subscription(Float64, "value", lambda m: received.append(m.data), 10)
@@ -57,9 +62,7 @@ def test_subscription_timer_and_service_run(context) -> None:
 
 
 def test_entities_created_and_destroyed_while_spinning(context) -> None:
-    node = Node("lean_change", context=context)
-    executor = LeanExecutor(context=context)
-    executor.add_node(node)
+    node, executor = _node_and_executor(context, "lean_change")
     got: dict[str, list[float]] = {"a": [], "b": []}
     holder = {}
 
@@ -84,9 +87,7 @@ def test_entities_created_and_destroyed_while_spinning(context) -> None:
 
 
 def test_spin_once_reports_whether_work_was_done(context) -> None:
-    node = Node("lean_idle", context=context)
-    executor = LeanExecutor(context=context)
-    executor.add_node(node)
+    node, executor = _node_and_executor(context, "lean_idle")
     executor.spin_once(timeout_sec=0.0)  # the add_node wake-up
     assert executor.spin_once(timeout_sec=0.0) is False
     executor.shutdown()
@@ -94,9 +95,7 @@ def test_spin_once_reports_whether_work_was_done(context) -> None:
 
 
 def test_coroutine_callback_is_refused(context) -> None:
-    node = Node("lean_async", context=context)
-    executor = LeanExecutor(context=context)
-    executor.add_node(node)
+    node, executor = _node_and_executor(context, "lean_async")
 
     async def later() -> None:
         return None
@@ -109,9 +108,7 @@ def test_coroutine_callback_is_refused(context) -> None:
 
 
 def test_context_shutdown_ends_spinning(context) -> None:
-    node = Node("lean_stop", context=context)
-    executor = LeanExecutor(context=context)
-    executor.add_node(node)
+    node, executor = _node_and_executor(context, "lean_stop")
     node.create_timer(0.01, context.shutdown)
     with pytest.raises(ExternalShutdownException):
         _spin_until(executor, lambda: False, timeout=2.0)

@@ -101,7 +101,7 @@ class ModelTerms:
 
     def restoring(self, q: FloatArray) -> FloatArray:
         """``g(q)`` with its mismatch factor."""
-        return self.factors["g"] * np.array(self.model.bias_forces(q, np.zeros(6))[2])
+        return self.factors["g"] * np.array(self.model.restoring_scalar(q))
 
     def inverse_dynamics(self, q: FloatArray, nu: FloatArray, nu_dot: FloatArray) -> FloatArray:
         """``tau = M nu_dot + C(nu) nu + D(nu) nu + g(q)``."""
