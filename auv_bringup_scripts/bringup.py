@@ -28,7 +28,6 @@ import json
 import math
 import os
 import signal
-import struct
 import subprocess
 import sys
 import time
@@ -50,6 +49,7 @@ from auv_bringup_scripts.scenario import (
     apply_overrides,
     load_scenario,
 )
+from auv_dynamics.ros import cdr
 
 NAMESPACE = "/auv"
 DISCOVERY_RANGES = ("LOCALHOST", "SUBNET", "SYSTEM_DEFAULT", "OFF")
@@ -255,12 +255,6 @@ def _set_parent_death_signal() -> None:
 
 
 # ---------------------------------------------------------------- monitor
-def _cdr_stamp_ns(data: bytes) -> int:
-    """Stamp of a serialized message whose first field is a Time (or a Header)."""
-    sec, nsec = struct.unpack_from("<iI", data, 4)
-    return sec * 1_000_000_000 + nsec
-
-
 @dataclass
 class Progress:
     """What the monitor has seen so far."""
@@ -280,7 +274,6 @@ class Monitor:
     def __init__(self, lockstep: bool, feedback_topic: str) -> None:
         import rclpy
         from rclpy.node import Node
-        from rclpy.serialization import deserialize_message
         from trajectory_msgs.msg import MultiDOFJointTrajectory
 
         from auv_dynamics.ros.executor import LeanExecutor
@@ -294,12 +287,10 @@ class Monitor:
         self.executor = LeanExecutor(context=self.context)
         self.executor.add_node(self.node)
         self.progress = Progress()
-        self._deserialize = deserialize_message
         self._reference = None
         self._reference_start = 0
         self._last_error_wall = 0.0
         from nav_msgs.msg import Odometry
-        self._odometry_type = Odometry
         self.node.create_subscription(MultiDOFJointTrajectory, "reference", self._on_reference,
                                       LATCHED_QOS)
         self.node.create_subscription(Odometry, feedback_topic, self._on_truth, LATEST_ONLY_QOS,
@@ -328,10 +319,16 @@ class Monitor:
                 self.progress.plant_done = True
 
     def _on_clock(self, data: bytes) -> None:
-        self.progress.sim_ns = _cdr_stamp_ns(data)
+        try:
+            self.progress.sim_ns = cdr.read_stamp(data)
+        except cdr.CdrError:
+            return
 
     def _on_truth(self, data: bytes) -> None:
-        stamp = _cdr_stamp_ns(data)
+        try:
+            stamp = cdr.read_stamp(data)
+        except cdr.CdrError:
+            return
         prog = self.progress
         if prog.first_truth_ns is None:
             prog.first_truth_ns = stamp
@@ -343,7 +340,7 @@ class Monitor:
         self._last_error_wall = now
         from auv_dynamics.ros import convert
         try:
-            _, x = convert.odometry_from_msg(self._deserialize(data, self._odometry_type))
+            _, _, x = convert.odometry_from_cdr(data)
             t = (stamp - self._reference_start) * 1e-9
             ref = self._reference.sample(max(t, 0.0))
             err = float(sum((a - b) ** 2 for a, b in zip(x[:3], ref.position, strict=True)))

@@ -80,7 +80,9 @@ class ControllerNode(Node):
         self.last_problem = ""
         self.diag = Diagnostics(self)
         self.pub_wrench = self.create_publisher(WrenchStamped, "wrench/command", COMMAND_QOS)
-        self.create_subscription(Odometry, p["odometry_topic"], self._on_odometry, COMMAND_QOS)
+        # raw: odometry in and wrench out as bytes, without message objects (cdr module)
+        self.create_subscription(Odometry, p["odometry_topic"], self._on_odometry, COMMAND_QOS,
+                                 raw=True)
         self.create_subscription(MultiDOFJointTrajectory, "reference", self._on_reference,
                                  LATCHED_QOS)
         self.create_subscription(Twist, "cmd_vel", self._on_cmd_vel, COMMAND_QOS)
@@ -152,22 +154,26 @@ class ControllerNode(Node):
             return
         self.cmd_vel_ns = self._now_ns()
 
-    def _on_odometry(self, msg: Odometry) -> None:
+    def _on_odometry(self, data: bytes) -> None:
         self.counts["odometry"] += 1
         self.last_odometry_ns = self._now_ns()
+        try:
+            stamp_ns, frame_id, _, numbers = convert.read_odometry_cdr(data)
+        except convert.MessageError as exc:
+            self._reject("odometry", str(exc))
+            return  # unreadable bytes carry no stamp to answer; the stale check zeroes the wrench
         tau = ZERO_WRENCH
         try:
-            if msg.header.frame_id != convert.WORLD_FRAME:
-                raise convert.MessageError(
-                    f"odometry frame_id is '{msg.header.frame_id}', expected map")
-            stamp_ns, x = convert.odometry_from_msg(msg)
+            if frame_id != convert.WORLD_FRAME:
+                raise convert.MessageError(f"odometry frame_id is '{frame_id}', expected map")
+            x = convert.state_of_odometry(numbers)
             reference = self._reference(stamp_ns, x)
             tau = self.controller.compute(stamp_ns * 1e-9, x, reference)
             self._last_tracked = (x, reference)  # the error is worked out when reported
         except (convert.MessageError, ValueError) as exc:
             self._reject("odometry", str(exc))
             tau = ZERO_WRENCH
-        self.pub_wrench.publish(convert.wrench_stamped_to_msg(msg.header.stamp, tau))
+        self.pub_wrench.publish(convert.wrench_stamped_to_cdr(stamp_ns, tau))
         self.counts["wrench"] += 1
 
     @property

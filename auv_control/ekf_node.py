@@ -86,7 +86,8 @@ class EkfNode(Node):
         self.dvl_frames = {self.sensor_params.dvl.frame_id, convert.BODY_FRAME}
         self.diagnostics = Diagnostics(self)
         self.pub_odom = self.create_publisher(Odometry, "odometry", COMMAND_QOS)
-        self.create_subscription(Imu, "imu/data", self._on_imu, SENSOR_QOS)
+        # raw: the IMU in and the odometry out as bytes, without message objects (cdr module)
+        self.create_subscription(Imu, "imu/data", self._on_imu, SENSOR_QOS, raw=True)
         self.create_subscription(TwistWithCovarianceStamped, "dvl/twist", self._on_dvl,
                                  SENSOR_QOS)
         self.create_subscription(FluidPressure, "pressure", self._on_pressure, SENSOR_QOS)
@@ -157,16 +158,16 @@ class EkfNode(Node):
         self.diagnostics.report(WARN, f"{topic}: message refused: {exc}",
                                 {"bad_messages": self._bad_messages})
 
-    def _on_imu(self, msg: Imu) -> None:
+    def _on_imu(self, data: bytes) -> None:
         try:
-            if msg.header.frame_id not in ("", convert.BODY_FRAME):
-                raise convert.MessageError(f"imu/data frame_id is '{msg.header.frame_id}', "
+            r = convert.imu_reading_from_cdr(data)
+            if r.frame_id not in ("", convert.BODY_FRAME):
+                raise convert.MessageError(f"imu/data frame_id is '{r.frame_id}', "
                                            f"expected {convert.BODY_FRAME}")
-            stamp_ns, q, gyro, accel = convert.imu_from_msg(msg)
-            m = ImuMeasurement(stamp_ns / NANOSECONDS, q, gyro, accel,
-                               float(msg.angular_velocity_covariance[0]),
-                               float(msg.linear_acceleration_covariance[0]),
-                               float(msg.orientation_covariance[0]) if q is not None else -1.0)
+            stamp_ns = r.stamp_ns
+            m = ImuMeasurement(stamp_ns / NANOSECONDS, r.q_ned_frd, r.gyro_frd,
+                               r.specific_force_frd, r.gyro_variance, r.accel_variance,
+                               r.orientation_variance)
             if not self.ekf.initialized:
                 self._initialize(m)
                 self._aiding = [a for a in self._aiding if a[0] >= stamp_ns]
@@ -180,8 +181,8 @@ class EkfNode(Node):
             self._bad("imu/data", exc)
             return
         self._last_seen["imu"] = self._now_ns()
-        self.pub_odom.publish(convert.state_to_odometry(
-            self.ekf.state(), msg.header.stamp,
+        self.pub_odom.publish(convert.odometry_to_cdr(
+            self.ekf.state(), stamp_ns,
             pose_covariance_ned=self.ekf.pose_covariance_ned(),
             twist_covariance_frd=self.ekf.twist_covariance_frd(max(m.gyro_variance, 0.0))))
         self._published += 1

@@ -100,13 +100,14 @@ class TrajectoryNode(Node):
         self.create_subscription(Path, "waypoints", self._on_waypoints, COMMAND_QOS)
         self.create_timer(p["diagnostics_period"], self._report)
 
-    def _start(self, position_ned: Any, yaw_deg: float) -> None:
-        """Build the scenario from a start pose and publish it (construction errors raise)."""
+    def _start(self, position_ned: Any, yaw_deg: float, start_ns: int | None = None) -> None:
+        """Build the scenario from a start pose and publish it from ``start_ns`` (default:
+        now); construction errors raise."""
         start = {"initial_position_ned": [float(v) for v in position_ned],
                  "initial_yaw_deg": float(yaw_deg)}
         trajectory = make_trajectory(self.scenario, self.vehicle,
                                      **{**start, **self.scenario_params})
-        self._publish_plan(trajectory, self.scenario)
+        self._publish_plan(trajectory, self.scenario, start_ns)
         problems = limit_violations(trajectory, self.vehicle.limits, step=0.1)
         if problems:
             self.diag.report(WARN, f"{self.scenario} plan exceeds the limits of "
@@ -116,12 +117,13 @@ class TrajectoryNode(Node):
         if self.plan is not None:
             return
         try:
-            _, x = convert.odometry_from_msg(msg, "odometry")
+            stamp_ns, x = convert.odometry_from_msg(msg, "odometry")
             # a start slightly above the surface (or below the limit) is moved inside the envelope
             position = x[0:3].copy()
             position[2] = min(max(position[2], 0.0), self.vehicle.limits.max_depth)
             yaw = math.degrees(float(quat.to_euler(x[3:7])[2]))
-            self._start(position, yaw)
+            # the plan starts at the pose's time: the controller samples it at odometry stamps
+            self._start(position, yaw, start_ns=stamp_ns)
         except COMMAND_ERRORS as exc:
             self._reject("odometry", str(exc), level=ERROR)
             return

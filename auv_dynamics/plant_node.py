@@ -58,7 +58,7 @@ from auv_dynamics import quaternion as quat
 from auv_dynamics.current import CurrentModel
 from auv_dynamics.model import make_state
 from auv_dynamics.plant import NANOSECONDS_PER_SECOND, Plant
-from auv_dynamics.ros import convert
+from auv_dynamics.ros import cdr, convert
 from auv_dynamics.ros.diagnostics import ERROR, OK, WARN, Diagnostics, make_status
 from auv_dynamics.ros.node_main import run_node
 from auv_dynamics.ros.parameters import descriptor as _descriptor
@@ -183,8 +183,9 @@ class PlantNode(Node):
         self.pub_thrust = self.create_publisher(JointState, "thrusters/state", COMMAND_QOS)
         self.pub_tether = (self.create_publisher(WrenchStamped, "tether/wrench", COMMAND_QOS)
                            if self.plant.tether is not None else None)
+        # raw: the command's bytes are read without building a JointState (cdr module)
         self.sub_command = self.create_subscription(JointState, "thrusters/command",
-                                                    self._on_command, COMMAND_QOS)
+                                                    self._on_command, COMMAND_QOS, raw=True)
         self._aiding_publishers = {"DvlMeasurement": self.pub_dvl,
                                    "PressureMeasurement": self.pub_pressure,
                                    "PositionFixMeasurement": self.pub_fix}
@@ -299,9 +300,9 @@ class PlantNode(Node):
         return out
 
     # ------------------------------------------------------------ callbacks
-    def _on_command(self, msg: JointState) -> None:
+    def _on_command(self, data: bytes) -> None:
         try:
-            stamp_ns, thrusts = convert.thrusts_from_joint_state(msg, self.names)
+            stamp_ns, thrusts = convert.thrusts_from_cdr(data, self.names)
         except convert.MessageError as exc:
             self.stats["rejected"] += 1
             self._report(WARN, f"thrusters/command rejected, previous command held: {exc}",
@@ -408,14 +409,11 @@ class PlantNode(Node):
         self._guarded(self._begin_step)
 
     def _begin_step(self) -> None:
-        """Publish ``/clock`` and the step's messages stamped ``t_k``; wait for its command."""
+        """Publish the step's messages stamped ``t_k`` and ``/clock``; wait for its command."""
         plant = self.plant
         t_ns = plant.time_ns
-        stamp = convert.stamp_from_nanoseconds(t_ns)
-        finished = bool(self.duration_ns) and t_ns >= self.duration_ns
-        if finished or plant.step_index % self.clock_every == 0:
-            self.pub_clock.publish(Clock(clock=stamp))
-        if finished:
+        if self.duration_ns and t_ns >= self.duration_ns:
+            self.pub_clock.publish(cdr.write_clock(t_ns))
             self.destroy_timer(self._step_timer)
             self._done()
             return
@@ -423,7 +421,7 @@ class PlantNode(Node):
         with self._lock:
             self._expected_ns = t_ns
             self._published_ns = time.perf_counter_ns()
-        self._publish_step(stamp)
+        self._publish_step(t_ns, clock=plant.step_index % self.clock_every == 0)
         self._step_timer.reset()
 
     def _finish_step(self, command: np.ndarray | None) -> None:
@@ -478,11 +476,11 @@ class PlantNode(Node):
                 latest = self._latest
             if latest is not None:
                 plant.set_command(latest[1])
-            stamp = self.get_clock().now().to_msg()
+            t_ns = self.get_clock().now().nanoseconds
             with self._lock:
-                self._expected_ns = convert.stamp_to_nanoseconds(stamp)
+                self._expected_ns = t_ns
                 self._published_ns = time.perf_counter_ns()
-            self._publish_step(stamp)
+            self._publish_step(t_ns)
             plant.advance()
             self.stats["steps"] += 1
             k += 1
@@ -492,12 +490,16 @@ class PlantNode(Node):
                 last_report = time.monotonic()
                 self._report_status()
 
-    def _publish_step(self, stamp) -> None:
-        """Publish ground truth, the sensors due at this step, thruster state and tether.
+    def _publish_step(self, t_ns: int, clock: bool = False) -> None:
+        """Publish ground truth, the sensors due at this step, ``/clock`` (if ``clock``),
+        thruster state and tether.
 
         The messages that start the control chain go first: the ground truth
         (feedback with ``nav: ground_truth``), then the IMU (it triggers the
-        EKF's odometry); the rest follows while the chain runs. The EKF fuses an
+        EKF's odometry); ``/clock`` and the rest follow while the chain runs:
+        ``/clock`` wakes every node, and published first it kept both cores busy
+        while the chain's first message waited. No node reads the step's time
+        from its clock: each carries the message stamps. The EKF fuses an
         aiding measurement at the first IMU sample stamped *after* it, so the
         order of arrival within a step cannot change what it computes, and two
         runs with the same seed match bit for bit. A topic nobody reads is not
@@ -507,16 +509,19 @@ class PlantNode(Node):
         plant = self.plant
         measurements = plant.measure()
         if self._wanted(self.pub_truth):
-            self.pub_truth.publish(convert.state_to_odometry(plant.state, stamp))
+            self.pub_truth.publish(convert.odometry_to_cdr(plant.state, t_ns))
+        stamp = convert.stamp_from_nanoseconds(t_ns)
         aiding = []
         for m in measurements:
             if type(m).__name__ != "ImuMeasurement":
                 aiding.append(m)
             elif self._wanted(self.pub_imu):
-                self.pub_imu.publish(convert.imu_to_msg(
-                    stamp, m.q_ned_frd, m.gyro_frd, m.specific_force_frd,
+                self.pub_imu.publish(convert.imu_to_cdr(
+                    t_ns, m.q_ned_frd, m.gyro_frd, m.specific_force_frd,
                     orientation_variance=m.orientation_variance,
                     gyro_variance=m.gyro_variance, accel_variance=m.accel_variance))
+        if clock:
+            self.pub_clock.publish(cdr.write_clock(t_ns))
         self._publish_aiding(stamp, aiding)
         if self._wanted(self.pub_thrust):
             self.pub_thrust.publish(convert.thrusts_to_joint_state(stamp, self.names,

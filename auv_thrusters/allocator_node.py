@@ -98,7 +98,9 @@ class AllocatorNode(Node):
         self.pub_single = ({name: self.create_publisher(Float64, f"thrusters/{name}/command",
                                                         COMMAND_QOS) for name in self.names}
                            if p["per_thruster_topics"] else {})
-        self.create_subscription(WrenchStamped, "wrench/command", self._on_wrench, COMMAND_QOS)
+        # raw: wrench in and thrusts out as bytes, without message objects (cdr module)
+        self.create_subscription(WrenchStamped, "wrench/command", self._on_wrench, COMMAND_QOS,
+                                 raw=True)
         self.add_on_set_parameters_callback(self._on_set_parameters)
         self.create_timer(float(p["watchdog_period"]), self._check_watchdog)
         self._deadline = self.create_timer(self.watchdog_timeout, self._check_watchdog)
@@ -154,9 +156,9 @@ class AllocatorNode(Node):
                                  self._values())
         return SetParametersResult(successful=True)
 
-    def _on_wrench(self, msg: WrenchStamped) -> None:
+    def _on_wrench(self, data: bytes) -> None:
         try:
-            stamp_ns, tau = convert.wrench_stamped_from_msg(msg)
+            stamp_ns, tau = convert.wrench_stamped_from_cdr(data)
         except convert.MessageError as exc:
             self._reject(str(exc))
             return
@@ -171,7 +173,7 @@ class AllocatorNode(Node):
         # not make the watchdog measure from time 0.
         self.last_receipt_ns = now_ns if now_ns > 0 else None
         self._deadline.reset()
-        self._publish(msg.header.stamp, result.thrusts, result.tau_achieved)
+        self._publish(stamp_ns, result.thrusts, result.tau_achieved)
         self.counts["wrench"] += 1
         self.last_error = result.tau_error
         if result.saturated:
@@ -192,10 +194,10 @@ class AllocatorNode(Node):
             return (now_ns - self.last_receipt_ns) * 1e-9
         return None
 
-    def _publish(self, stamp: Any, thrusts: np.ndarray, achieved: np.ndarray) -> None:
-        self.pub_thrusters.publish(convert.thrusts_to_joint_state(stamp, self.names, thrusts))
+    def _publish(self, stamp_ns: int, thrusts: np.ndarray, achieved: np.ndarray) -> None:
+        self.pub_thrusters.publish(convert.thrusts_to_cdr(stamp_ns, self.names, thrusts))
         if self.pub_achieved.get_subscription_count() > 0:  # a monitoring topic: skip if unread
-            self.pub_achieved.publish(convert.wrench_stamped_to_msg(stamp, achieved))
+            self.pub_achieved.publish(convert.wrench_stamped_to_cdr(stamp_ns, achieved))
         for name, thrust in zip(self.names, thrusts, strict=True):
             if name in self.pub_single:
                 self.pub_single[name].publish(Float64(data=float(thrust)))
@@ -217,8 +219,7 @@ class AllocatorNode(Node):
         self.counts["stale"] += 1
         self.allocator.reset()
         self.saturated = False
-        stamp = convert.stamp_from_nanoseconds(now_ns)
-        self._publish(stamp, np.zeros(len(self.names)), np.zeros(6))
+        self._publish(now_ns, np.zeros(len(self.names)), np.zeros(6))
         self.diag.report(ERROR, f"wrench/command stale for {age:.2f} s "
                          f"(> {self.watchdog_timeout} s): zero thrust",
                          self._values(wrench_age_s=f"{age:.3f}"))

@@ -3,13 +3,18 @@
 Topics are REP-103/105: world ``map`` ENU, body ``base_link`` FLU, quaternions
 ``(x, y, z, w)``. Arrays are NED / FRD, quaternions ``[w, x, y, z]`` body->NED.
 Functions named ``*_to_msg`` build messages; ``*_from_msg`` read and validate
-them, raising :class:`MessageError` with a reason a diagnostic can show.
+them, raising :class:`MessageError` with a reason a diagnostic can show. The
+messages of the control chain also have ``*_to_cdr`` / ``*_from_cdr`` twins
+that write and read the serialized bytes directly (:mod:`auv_dynamics.ros.cdr`),
+for raw publishers and subscriptions; each twin shares its validation with the
+message version, so both accept and refuse the same messages.
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from typing import NamedTuple
 
 import numpy as np
 from builtin_interfaces.msg import Time
@@ -31,6 +36,7 @@ from numpy.typing import ArrayLike, NDArray
 from sensor_msgs.msg import FluidPressure, Imu, JointState
 
 from auv_dynamics import frames
+from auv_dynamics.ros import cdr
 
 FloatArray = NDArray[np.float64]
 
@@ -120,7 +126,14 @@ def quaternion_msg_to_ned_frd(msg: Quaternion, *, tolerance: float = 1e-2,
 
 def _attitude_from_msg(msg: Quaternion, tolerance: float, what: str
                        ) -> tuple[float, float, float, float]:
-    x, y, z, w = _finite_floats((msg.x, msg.y, msg.z, msg.w), what)
+    return _attitude_from_xyzw((msg.x, msg.y, msg.z, msg.w), tolerance, what)
+
+
+def _attitude_from_xyzw(xyzw: Sequence[float], tolerance: float, what: str
+                        ) -> tuple[float, float, float, float]:
+    """NED/FRD ``(w, x, y, z)`` of ENU/FLU ``(x, y, z, w)``, normalised; refuses NaN and a
+    norm further than ``tolerance`` from 1."""
+    x, y, z, w = _finite_floats(xyzw, what)
     norm = math.sqrt(w * w + x * x + y * y + z * z)
     if abs(norm - 1.0) > tolerance:
         raise MessageError(f"{what} is not a unit quaternion (norm {norm:.6g})")
@@ -219,7 +232,51 @@ def wrench_stamped_from_msg(msg: WrenchStamped, what: str = "wrench/command"
     return stamp_to_nanoseconds(msg.header.stamp), wrench_from_msg(msg.wrench, what)
 
 
+def wrench_stamped_to_cdr(stamp_ns: int, tau_frd: ArrayLike, frame_id: str = BODY_FRAME
+                          ) -> bytes:
+    """Serialized :func:`wrench_stamped_to_msg` (for a raw publisher)."""
+    fx, fy, fz, tx, ty, tz = _floats(tau_frd, 6)
+    return cdr.write_wrench_stamped(stamp_ns, frame_id, (*frames.swap_body(fx, fy, fz),
+                                                         *frames.swap_body(tx, ty, tz)))
+
+
+def wrench_stamped_from_cdr(data: bytes, what: str = "wrench/command"
+                            ) -> tuple[int, FloatArray]:
+    """:func:`wrench_stamped_from_msg` of a serialized WrenchStamped (a raw subscription)."""
+    stamp_ns, frame_id, d = _read(cdr.read_wrench_stamped, data, what)
+    _check_frame(frame_id or BODY_FRAME, BODY_FRAME, what)
+    return stamp_ns, np.array((*frames.swap_body(*_finite_floats(d[0:3], f"{what} force")),
+                               *frames.swap_body(*_finite_floats(d[3:6], f"{what} torque"))))
+
+
 # --------------------------------------------------------------- odometry
+def _state_to_message_frames(x: ArrayLike) -> tuple[float, ...]:
+    """13 message-frame numbers of a state: position ENU, orientation xyzw, twist FLU."""
+    values = _floats(x, 13)
+    w, qx, qy, qz = frames.swap_attitude(*values[3:7])
+    return (*frames.swap_world(*values[0:3]), qx, qy, qz, w,
+            *frames.swap_body(*values[7:10]), *frames.swap_body(*values[10:13]))
+
+
+def _state_from_message_frames(position: Sequence[float], orientation: Sequence[float],
+                               linear: Sequence[float], angular: Sequence[float],
+                               what: str) -> FloatArray:
+    """State ``[p_ned, q_ned_frd, nu_frd]`` of an odometry's numbers, refusing NaN and
+    a quaternion off unit norm."""
+    p = frames.swap_world(*_finite_floats(position, f"{what} position"))
+    q = _attitude_from_xyzw(orientation, 1e-2, f"{what} orientation")
+    nu = (*frames.swap_body(*_finite_floats(linear, f"{what} linear")),
+          *frames.swap_body(*_finite_floats(angular, f"{what} angular")))
+    return np.array((*p, *q, *nu))
+
+
+def _covariance_list(covariance: ArrayLike | None, rotation: FloatArray) -> list[float]:
+    """Row-major 36 numbers of a 6x6 covariance rotated into the message frame (zeros: None)."""
+    if covariance is None:
+        return [0.0] * 36
+    return frames.rotate_covariance(covariance, rotation).reshape(36).tolist()
+
+
 def state_to_odometry(
     x: ArrayLike,
     stamp: Time,
@@ -235,28 +292,72 @@ def state_to_odometry(
     ``twist_covariance_frd`` is 6x6 over the FRD body twist. Both are rotated
     into the message frames.
     """
-    values = _floats(x, 13)
+    px, py, pz, qx, qy, qz, qw, vx, vy, vz, wx, wy, wz = _state_to_message_frames(x)
     msg = Odometry()
     msg.header.stamp = stamp
     msg.header.frame_id = frame_id
     msg.child_frame_id = child_frame_id
-    msg.pose.pose = pose_to_msg(values[0:3], values[3:7])
-    msg.twist.twist = twist_to_msg(values[7:13])
+    msg.pose.pose = Pose(position=Point(x=px, y=py, z=pz),
+                         orientation=Quaternion(x=qx, y=qy, z=qz, w=qw))
+    msg.twist.twist = Twist(linear=Vector3(x=vx, y=vy, z=vz), angular=Vector3(x=wx, y=wy, z=wz))
     if pose_covariance_ned is not None:
-        cov = frames.rotate_covariance(pose_covariance_ned, frames.NED_TO_ENU)
-        msg.pose.covariance = [float(c) for c in cov.reshape(36)]
+        msg.pose.covariance = _covariance_list(pose_covariance_ned, frames.NED_TO_ENU)
     if twist_covariance_frd is not None:
-        cov = frames.rotate_covariance(twist_covariance_frd, frames.FRD_TO_FLU)
-        msg.twist.covariance = [float(c) for c in cov.reshape(36)]
+        msg.twist.covariance = _covariance_list(twist_covariance_frd, frames.FRD_TO_FLU)
     return msg
+
+
+def odometry_to_cdr(
+    x: ArrayLike,
+    stamp_ns: int,
+    *,
+    pose_covariance_ned: ArrayLike | None = None,
+    twist_covariance_frd: ArrayLike | None = None,
+    frame_id: str = WORLD_FRAME,
+    child_frame_id: str = BODY_FRAME,
+) -> bytes:
+    """Serialized :func:`state_to_odometry` (for a raw publisher)."""
+    values = _state_to_message_frames(x)
+    return cdr.write_odometry(
+        stamp_ns, frame_id, child_frame_id,
+        (*values[0:7], *_covariance_list(pose_covariance_ned, frames.NED_TO_ENU),
+         *values[7:13], *_covariance_list(twist_covariance_frd, frames.FRD_TO_FLU)))
 
 
 def odometry_from_msg(msg: Odometry, what: str = "odometry") -> tuple[int, FloatArray]:
     """``(stamp_ns, x)`` with ``x = [p_ned, q_ned_frd, nu_frd]`` of an Odometry message."""
-    p, q = _pose_scalars(msg.pose.pose, what)
-    twist = msg.twist.twist
-    nu = _body_pair_from_msg(twist.linear, twist.angular, f"{what} linear", f"{what} angular")
-    return stamp_to_nanoseconds(msg.header.stamp), np.array((*p, *q, *nu))
+    pose, twist = msg.pose.pose, msg.twist.twist
+    p, q, v, w = pose.position, pose.orientation, twist.linear, twist.angular
+    x = _state_from_message_frames((p.x, p.y, p.z), (q.x, q.y, q.z, q.w), (v.x, v.y, v.z),
+                                   (w.x, w.y, w.z), what)
+    return stamp_to_nanoseconds(msg.header.stamp), x
+
+
+def odometry_from_cdr(data: bytes, what: str = "odometry") -> tuple[int, str, FloatArray]:
+    """``(stamp_ns, frame_id, x)`` of a serialized Odometry (from a raw subscription)."""
+    stamp_ns, frame_id, _, numbers = read_odometry_cdr(data, what)
+    return stamp_ns, frame_id, state_of_odometry(numbers, what)
+
+
+def read_odometry_cdr(data: bytes, what: str = "odometry"
+                      ) -> tuple[int, str, str, tuple[float, ...]]:
+    """:func:`cdr.read_odometry`, raising :class:`MessageError`: the stamp and frames are
+    known even when :func:`state_of_odometry` then refuses the numbers."""
+    return _read(cdr.read_odometry, data, what)
+
+
+def state_of_odometry(numbers: Sequence[float], what: str = "odometry") -> FloatArray:
+    """State ``x`` of an Odometry's 85 numbers (the order of :func:`cdr.read_odometry`)."""
+    return _state_from_message_frames(numbers[0:3], numbers[3:7], numbers[43:46],
+                                      numbers[46:49], what)
+
+
+def _read(reader, data: bytes, what: str):
+    """``reader(data)``, its :class:`cdr.CdrError` raised as :class:`MessageError`."""
+    try:
+        return reader(data)
+    except cdr.CdrError as exc:
+        raise MessageError(f"{what}: {exc}") from exc
 
 
 def odometry_covariances_from_msg(msg: Odometry) -> tuple[FloatArray, FloatArray]:
@@ -268,6 +369,22 @@ def odometry_covariances_from_msg(msg: Odometry) -> tuple[FloatArray, FloatArray
 
 
 # ---------------------------------------------------------------- sensors
+def _imu_numbers(q_ned_frd: ArrayLike | None, gyro_frd: ArrayLike,
+                 specific_force_frd: ArrayLike, orientation_variance: float,
+                 gyro_variance: float, accel_variance: float) -> list[float]:
+    """An Imu's 37 numbers (the order of :func:`cdr.read_imu`), in ENU / FLU."""
+    if q_ned_frd is None or orientation_variance < 0.0:
+        orientation = [0.0, 0.0, 0.0, 1.0]
+        orientation_covariance = [-1.0] + [0.0] * 8
+    else:
+        w, x, y, z = frames.swap_attitude(*_floats(q_ned_frd, 4))
+        orientation = [x, y, z, w]
+        orientation_covariance = _isotropic3(orientation_variance)
+    return [*orientation, *orientation_covariance,
+            *frames.swap_body(*_floats(gyro_frd, 3)), *_isotropic3(gyro_variance),
+            *frames.swap_body(*_floats(specific_force_frd, 3)), *_isotropic3(accel_variance)]
+
+
 def imu_to_msg(
     stamp: Time,
     q_ned_frd: ArrayLike | None,
@@ -285,21 +402,35 @@ def imu_to_msg(
     includes the reaction to gravity). ``q_ned_frd=None`` (or a negative
     ``orientation_variance``) marks the orientation as not provided.
     """
+    n = _imu_numbers(q_ned_frd, gyro_frd, specific_force_frd, orientation_variance,
+                     gyro_variance, accel_variance)
     msg = Imu()
     msg.header.stamp = stamp
     msg.header.frame_id = frame_id
-    if q_ned_frd is None or orientation_variance < 0.0:
-        msg.orientation_covariance[0] = -1.0
-    else:
-        msg.orientation = quaternion_msg_from_ned_frd(q_ned_frd)
-        msg.orientation_covariance = _isotropic3(orientation_variance)
-    x, y, z = frames.swap_body(*_floats(gyro_frd, 3))
-    msg.angular_velocity = Vector3(x=x, y=y, z=z)
-    msg.angular_velocity_covariance = _isotropic3(gyro_variance)
-    x, y, z = frames.swap_body(*_floats(specific_force_frd, 3))
-    msg.linear_acceleration = Vector3(x=x, y=y, z=z)
-    msg.linear_acceleration_covariance = _isotropic3(accel_variance)
+    msg.orientation = Quaternion(x=n[0], y=n[1], z=n[2], w=n[3])
+    msg.orientation_covariance = n[4:13]
+    msg.angular_velocity = Vector3(x=n[13], y=n[14], z=n[15])
+    msg.angular_velocity_covariance = n[16:25]
+    msg.linear_acceleration = Vector3(x=n[25], y=n[26], z=n[27])
+    msg.linear_acceleration_covariance = n[28:37]
     return msg
+
+
+def imu_to_cdr(
+    stamp_ns: int,
+    q_ned_frd: ArrayLike | None,
+    gyro_frd: ArrayLike,
+    specific_force_frd: ArrayLike,
+    *,
+    orientation_variance: float = -1.0,
+    gyro_variance: float = 0.0,
+    accel_variance: float = 0.0,
+    frame_id: str = BODY_FRAME,
+) -> bytes:
+    """Serialized :func:`imu_to_msg` (for a raw publisher)."""
+    return cdr.write_imu(stamp_ns, frame_id, _imu_numbers(
+        q_ned_frd, gyro_frd, specific_force_frd, orientation_variance, gyro_variance,
+        accel_variance))
 
 
 def _isotropic3(variance: float) -> list[float]:
@@ -308,15 +439,48 @@ def _isotropic3(variance: float) -> list[float]:
     return [v, 0.0, 0.0, 0.0, v, 0.0, 0.0, 0.0, v]
 
 
+class ImuReading(NamedTuple):
+    """What an Imu message says, in NED / FRD (``q_ned_frd`` None: orientation not given)."""
+
+    stamp_ns: int
+    frame_id: str
+    q_ned_frd: FloatArray | None
+    gyro_frd: FloatArray
+    specific_force_frd: FloatArray
+    orientation_variance: float
+    gyro_variance: float
+    accel_variance: float
+
+
+def _imu_reading(stamp_ns: int, frame_id: str, n: Sequence[float]) -> ImuReading:
+    """Validated reading of an Imu's 37 numbers (the order of :func:`cdr.read_imu`)."""
+    gyro = np.array(frames.swap_body(*_finite_floats(n[13:16], "imu angular_velocity")))
+    accel = np.array(frames.swap_body(*_finite_floats(n[25:28], "imu linear_acceleration")))
+    q = None
+    if n[4] >= 0.0:
+        q = np.array(_attitude_from_xyzw(n[0:4], 1e-2, "imu orientation"))
+    return ImuReading(stamp_ns, frame_id, q, gyro, accel, float(n[4]) if q is not None else -1.0,
+                      float(n[16]), float(n[28]))
+
+
+def imu_reading_from_msg(msg: Imu) -> ImuReading:
+    """:class:`ImuReading` of an Imu message."""
+    o, v, a = msg.orientation, msg.angular_velocity, msg.linear_acceleration
+    numbers = (o.x, o.y, o.z, o.w, *msg.orientation_covariance,
+               v.x, v.y, v.z, *msg.angular_velocity_covariance,
+               a.x, a.y, a.z, *msg.linear_acceleration_covariance)
+    return _imu_reading(stamp_to_nanoseconds(msg.header.stamp), msg.header.frame_id, numbers)
+
+
+def imu_reading_from_cdr(data: bytes) -> ImuReading:
+    """:class:`ImuReading` of a serialized Imu (a raw subscription)."""
+    return _imu_reading(*_read(cdr.read_imu, data, "imu/data"))
+
+
 def imu_from_msg(msg: Imu) -> tuple[int, FloatArray | None, FloatArray, FloatArray]:
     """``(stamp_ns, q_ned_frd or None, gyro_frd, specific_force_frd)`` of an Imu message."""
-    gyro = frames.flu_to_frd(vector3_to_array(msg.angular_velocity, "imu angular_velocity"))
-    accel = frames.flu_to_frd(vector3_to_array(msg.linear_acceleration,
-                                               "imu linear_acceleration"))
-    q = None
-    if msg.orientation_covariance[0] >= 0.0:
-        q = quaternion_msg_to_ned_frd(msg.orientation, what="imu orientation")
-    return stamp_to_nanoseconds(msg.header.stamp), q, gyro, accel
+    r = imu_reading_from_msg(msg)
+    return r.stamp_ns, r.q_ned_frd, r.gyro_frd, r.specific_force_frd
 
 
 def dvl_to_msg(stamp: Time, velocity_frd: ArrayLike, variance: float,
@@ -407,29 +571,48 @@ def thrusts_to_joint_state(stamp: Time, names: Sequence[str], thrusts: ArrayLike
     return msg
 
 
+def thrusts_to_cdr(stamp_ns: int, names: Sequence[str], thrusts: ArrayLike) -> bytes:
+    """Serialized :func:`thrusts_to_joint_state` (for a raw publisher)."""
+    efforts = np.asarray(thrusts, dtype=float).reshape(-1).tolist()
+    return cdr.write_joint_state(stamp_ns, "", names, effort=efforts)
+
+
 def thrusts_from_joint_state(msg: JointState, names: Sequence[str]) -> tuple[int, FloatArray]:
     """``(stamp_ns, thrusts)`` in the order of ``names`` (the vehicle file's order).
 
     Names may come in any order; every thruster must be present exactly once,
     an unknown name or a NaN/inf effort raises :class:`MessageError`.
     """
-    if len(msg.name) != len(msg.effort):
+    return stamp_to_nanoseconds(msg.header.stamp), _thrusts_by_name(
+        list(msg.name), list(msg.effort), names)
+
+
+def thrusts_from_cdr(data: bytes, names: Sequence[str]) -> tuple[int, FloatArray]:
+    """:func:`thrusts_from_joint_state` of a serialized JointState (a raw subscription)."""
+    stamp_ns, _, given, _, _, efforts = _read(cdr.read_joint_state, data, "thrusters/command")
+    return stamp_ns, _thrusts_by_name(given, efforts, names)
+
+
+def _thrusts_by_name(given: list[str], efforts: Sequence[float], names: Sequence[str]
+                     ) -> FloatArray:
+    """Efforts reordered from the message's names to ``names``; checks names and values."""
+    if len(given) != len(efforts):
         raise MessageError(
-            f"thrusters/command has {len(msg.name)} names but {len(msg.effort)} efforts")
+            f"thrusters/command has {len(given)} names but {len(efforts)} efforts")
     index = {n: i for i, n in enumerate(names)}
-    unknown = [n for n in msg.name if n not in index]
+    unknown = [n for n in given if n not in index]
     if unknown:
         raise MessageError(f"unknown thruster name(s) {unknown}; this vehicle has {list(names)}")
-    if len(set(msg.name)) != len(msg.name):
-        raise MessageError(f"duplicate thruster names in {list(msg.name)}")
-    missing = [n for n in names if n not in set(msg.name)]
+    if len(set(given)) != len(given):
+        raise MessageError(f"duplicate thruster names in {given}")
+    missing = [n for n in names if n not in set(given)]
     if missing:
         raise MessageError(f"thrusters/command lacks thruster(s) {missing}")
-    efforts = _finite(list(msg.effort), "thrusters/command effort")
+    values = _finite_floats(efforts, "thrusters/command effort")
     out = np.zeros(len(names))
-    for n, e in zip(msg.name, efforts, strict=True):
+    for n, e in zip(given, values, strict=True):
         out[index[n]] = e
-    return stamp_to_nanoseconds(msg.header.stamp), out
+    return out
 
 
 # Imports of the trajectory section (kept with it, appended after the others).

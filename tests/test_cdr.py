@@ -1,0 +1,173 @@
+"""The CDR readers and writers against rclpy's serializer (and rosbags' for big endian)."""
+
+from __future__ import annotations
+
+import random
+
+import pytest
+from geometry_msgs.msg import WrenchStamped
+from nav_msgs.msg import Odometry
+from rclpy.serialization import deserialize_message, serialize_message
+from rosbags.typesys import Stores, get_typestore
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import Imu, JointState
+
+from auv_dynamics.ros import cdr
+
+FRAMES = ["", "m", "map", "odom", "base_link", "a_frame_name_of_odd_length"]
+TYPESTORE = get_typestore(Stores.ROS2_JAZZY)
+
+
+def _numbers(rng: random.Random, count: int) -> list[float]:
+    return [rng.uniform(-1e3, 1e3) for _ in range(count)]
+
+
+def _stamp(msg, stamp_ns: int) -> None:
+    msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(stamp_ns, 1_000_000_000)
+
+
+def _odometry(rng: random.Random, frame: str, child: str) -> tuple[Odometry, list[float]]:
+    numbers = _numbers(rng, cdr.ODOMETRY_DOUBLES)
+    msg = Odometry(child_frame_id=child)
+    msg.header.frame_id = frame
+    pose, twist = msg.pose.pose, msg.twist.twist
+    pose.position.x, pose.position.y, pose.position.z = numbers[0:3]
+    o = pose.orientation
+    o.x, o.y, o.z, o.w = numbers[3:7]
+    msg.pose.covariance = numbers[7:43]
+    twist.linear.x, twist.linear.y, twist.linear.z = numbers[43:46]
+    twist.angular.x, twist.angular.y, twist.angular.z = numbers[46:49]
+    msg.twist.covariance = numbers[49:85]
+    return msg, numbers
+
+
+def _imu(rng: random.Random, frame: str) -> tuple[Imu, list[float]]:
+    numbers = _numbers(rng, cdr.IMU_DOUBLES)
+    msg = Imu()
+    msg.header.frame_id = frame
+    o = msg.orientation
+    o.x, o.y, o.z, o.w = numbers[0:4]
+    msg.orientation_covariance = numbers[4:13]
+    v = msg.angular_velocity
+    v.x, v.y, v.z = numbers[13:16]
+    msg.angular_velocity_covariance = numbers[16:25]
+    a = msg.linear_acceleration
+    a.x, a.y, a.z = numbers[25:28]
+    msg.linear_acceleration_covariance = numbers[28:37]
+    return msg, numbers
+
+
+@pytest.mark.parametrize("frame", FRAMES)
+@pytest.mark.parametrize("child", FRAMES[:4])
+def test_odometry_reads_and_writes_what_rclpy_does(frame: str, child: str) -> None:
+    rng = random.Random(len(frame) * 7 + len(child))
+    msg, numbers = _odometry(rng, frame, child)
+    _stamp(msg, 1_234_567_890_123)
+    assert cdr.read_odometry(serialize_message(msg)) == (1_234_567_890_123, frame, child,
+                                                         tuple(numbers))
+    written = cdr.write_odometry(1_234_567_890_123, frame, child, numbers)
+    assert deserialize_message(written, Odometry) == msg
+
+
+@pytest.mark.parametrize("frame", FRAMES)
+def test_wrench_and_imu_read_and_write_what_rclpy_does(frame: str) -> None:
+    rng = random.Random(len(frame))
+    wrench = WrenchStamped()
+    wrench.header.frame_id = frame
+    _stamp(wrench, 42)
+    values = _numbers(rng, 6)
+    f, t = wrench.wrench.force, wrench.wrench.torque
+    f.x, f.y, f.z, t.x, t.y, t.z = values
+    assert cdr.read_wrench_stamped(serialize_message(wrench)) == (42, frame, tuple(values))
+    assert deserialize_message(cdr.write_wrench_stamped(42, frame, values),
+                               WrenchStamped) == wrench
+
+    imu, numbers = _imu(rng, frame)
+    _stamp(imu, 7_000_000_001)
+    assert cdr.read_imu(serialize_message(imu)) == (7_000_000_001, frame, tuple(numbers))
+    assert deserialize_message(cdr.write_imu(7_000_000_001, frame, numbers), Imu) == imu
+
+
+@pytest.mark.parametrize("count", [0, 1, 3, 8])
+@pytest.mark.parametrize("frame", ["", "x", "base_link"])
+def test_joint_state_sequences_align_like_rclpy(count: int, frame: str) -> None:
+    rng = random.Random(count)
+    for position_count in (0, 1, 2):
+        names = [f"t{'x' * rng.randrange(6)}{k}" for k in range(count)]
+        msg = JointState(name=names, position=_numbers(rng, position_count),
+                         velocity=_numbers(rng, count % 2), effort=_numbers(rng, count))
+        msg.header.frame_id = frame
+        _stamp(msg, 3_000_000_007)
+        stamp, got_frame, got_names, position, velocity, effort = cdr.read_joint_state(
+            serialize_message(msg))
+        assert (stamp, got_frame, got_names) == (3_000_000_007, frame, names)
+        assert (list(position), list(velocity), list(effort)) == (
+            list(msg.position), list(msg.velocity), list(msg.effort))
+        written = cdr.write_joint_state(3_000_000_007, frame, names, msg.position,
+                                        msg.velocity, msg.effort)
+        assert deserialize_message(written, JointState) == msg
+
+
+def test_clock_and_negative_stamps() -> None:
+    clock = Clock()
+    clock.clock.sec, clock.clock.nanosec = 5, 9
+    assert cdr.read_stamp(serialize_message(clock)) == 5_000_000_009
+    odometry = Odometry()
+    _stamp(odometry, 5_000_000_009)
+    assert cdr.read_stamp(serialize_message(odometry)) == 5_000_000_009
+    assert deserialize_message(cdr.write_clock(5_000_000_009), Clock) == clock
+    # a stamp before the epoch: sec negative, nanosec positive, as builtin_interfaces has it
+    back = deserialize_message(cdr.write_clock(-1), Clock)
+    assert (back.clock.sec, back.clock.nanosec) == (-1, 999_999_999)
+    assert cdr.read_stamp(cdr.write_clock(-1)) == -1
+
+
+def test_big_endian_messages_are_read() -> None:
+    rng = random.Random(3)
+    msg, numbers = _odometry(rng, "map", "base_link")
+    _stamp(msg, 11)
+    name = "nav_msgs/msg/Odometry"
+    big = bytes(TYPESTORE.serialize_cdr(TYPESTORE.deserialize_cdr(serialize_message(msg), name),
+                                        name, little_endian=False))
+    assert big[0:2] == b"\x00\x00"
+    assert cdr.read_odometry(big) == (11, "map", "base_link", tuple(numbers))
+    # rclpy pads a JointState with bytes rosbags refuses; this module's writer does not
+    joints = cdr.write_joint_state(0, "", ["a", "bcd"], effort=[1.5, -2.0])
+    name = "sensor_msgs/msg/JointState"
+    big = bytes(TYPESTORE.serialize_cdr(TYPESTORE.deserialize_cdr(joints, name), name,
+                                        little_endian=False))
+    assert cdr.read_joint_state(big)[2:] == (["a", "bcd"], (), (), (1.5, -2.0))
+
+
+def test_every_truncation_is_refused_with_cdr_error() -> None:
+    samples = [
+        (cdr.read_odometry, cdr.write_odometry(1, "map", "base_link", [0.5] * 85)),
+        (cdr.read_wrench_stamped, cdr.write_wrench_stamped(1, "base_link", [1.0] * 6)),
+        (cdr.read_joint_state, cdr.write_joint_state(1, "", ["a", "bb"], effort=[1.0, 2.0])),
+        (cdr.read_imu, cdr.write_imu(1, "base_link", [0.0] * 37)),
+        (cdr.read_stamp, cdr.write_clock(1)),
+    ]
+    for reader, data in samples:
+        reader(data)
+        for cut in range(len(data)):
+            with pytest.raises(cdr.CdrError):
+                reader(data[:cut])
+
+
+def test_bad_bytes_are_refused_with_a_reason() -> None:
+    good = cdr.write_wrench_stamped(1, "base_link", [0.0] * 6)
+    with pytest.raises(cdr.CdrError, match="encapsulation 0x0007"):
+        cdr.read_wrench_stamped(b"\x00\x07" + good[2:])
+    not_utf8 = bytearray(good)
+    not_utf8[16] = 0xFF  # first byte of "base_link"
+    with pytest.raises(cdr.CdrError, match="UTF-8"):
+        cdr.read_wrench_stamped(bytes(not_utf8))
+    empty_string = bytearray(good)
+    empty_string[12:16] = (0).to_bytes(4, "little")  # a string of length 0 has no NUL
+    with pytest.raises(cdr.CdrError, match="NUL"):
+        cdr.read_wrench_stamped(bytes(empty_string))
+    huge = cdr.write_joint_state(1, "", [])[:-12] + (2**31).to_bytes(4, "little")
+    with pytest.raises(cdr.CdrError, match="runs past the end"):
+        cdr.read_joint_state(huge)
+    with pytest.raises(cdr.CdrError, match="85 numbers"):
+        cdr.write_odometry(1, "map", "base_link", [0.0] * 84)
