@@ -128,5 +128,7 @@ def rotate_covariance(covariance: ArrayLike, rotation: ArrayLike) -> FloatArray:
     r = np.asarray(rotation, dtype=float)
     if p.ndim != 2 or p.shape[0] != p.shape[1] or p.shape[0] % 3:
         raise ValueError(f"covariance must be square with a multiple of 3 rows, got {p.shape}")
-    g = np.kron(np.eye(p.shape[0] // 3), r)
-    return g @ p @ g.T
+    n = p.shape[0] // 3
+    # each 3x3 block P_ab becomes R P_ab R^T (one broadcast product instead of a kron matrix)
+    blocks = p.reshape(n, 3, n, 3).transpose(0, 2, 1, 3)
+    return (r @ blocks @ r.T).transpose(0, 2, 1, 3).reshape(3 * n, 3 * n)

@@ -75,6 +75,19 @@ def test_covariance_rotation_preserves_trace_and_maps_axes():
         frames.rotate_covariance(np.eye(4), frames.NED_TO_ENU)
 
 
+def test_covariance_rotation_is_the_block_diagonal_product():
+    rng = np.random.default_rng(4)
+    c, s = math.cos(0.7), math.sin(0.7)
+    r = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]]) @ frames.FRD_TO_FLU
+    for n in (1, 2, 3):
+        a = rng.normal(size=(3 * n, 3 * n))
+        p = a @ a.T
+        g = np.zeros((3 * n, 3 * n))
+        for k in range(n):
+            g[3 * k:3 * k + 3, 3 * k:3 * k + 3] = r
+        assert_allclose(frames.rotate_covariance(p, r), g @ p @ g.T, atol=1e-12)
+
+
 def test_scalar_attitude_swap_is_the_product_q_t_q_q_f():
     """The closed form equals q_T (x) q (x) q_F written as two Hamilton products."""
     s = 1.0 / math.sqrt(2.0)
