@@ -45,7 +45,9 @@ injects the error into the nominal state and resets it with
 Late and out-of-order measurements: every input is kept, time-sorted, in a log
 covering ``buffer_seconds`` together with the filter state after it. A
 measurement older than the newest one rewinds to the state before it and
-replays the log (IMU first at equal stamps). Inputs older than the log are
+replays the log. At equal stamps the order is fixed, whatever the arrival
+order: IMU, then DVL, depth and position fix (so the result does not depend on
+which of two same-stamp measurements came first). Inputs older than the log are
 dropped and counted. Updates are applied at the IMU epoch at or before their
 stamp (position and depth corrected by ``v (t_m - t)``).
 """
@@ -458,7 +460,7 @@ class ErrorStateEkf:
             state.counts[8] += 1  # late_dropped
             return
         self._seq += 1
-        key = (t_ns, 0 if kind == _KIND_IMU else 1, self._seq)
+        key = (t_ns, kind, self._seq)  # equal stamps: IMU, DVL, depth, position fix
         pos = bisect.bisect(self._keys, key)
         if pos == len(self._keys):
             self._apply(state, kind, t_ns, payload)

@@ -86,19 +86,24 @@ class EkfNode(Node):
         self.dvl_frames = {self.sensor_params.dvl.frame_id, convert.BODY_FRAME}
         self.diagnostics = Diagnostics(self)
         self.pub_odom = self.create_publisher(Odometry, "odometry", COMMAND_QOS)
-        # raw: the IMU in and the odometry out as bytes, without message objects (cdr module)
-        self.create_subscription(Imu, "imu/data", self._on_imu, SENSOR_QOS, raw=True)
+        # The aiding subscriptions come first: the executor serves the subscriptions that are
+        # ready in one wake-up in creation order, so aiding of step k that is still waiting
+        # when the IMU sample of step k+1 arrives (the plant sent it earlier, and DDS delivers
+        # one sender's messages to a process in order) is fused before that sample.
         self.create_subscription(TwistWithCovarianceStamped, "dvl/twist", self._on_dvl,
                                  SENSOR_QOS)
         self.create_subscription(FluidPressure, "pressure", self._on_pressure, SENSOR_QOS)
         self.create_subscription(PoseWithCovarianceStamped, "position_fix", self._on_fix,
                                  SENSOR_QOS)
+        # raw: the IMU in and the odometry out as bytes, without message objects (cdr module)
+        self.create_subscription(Imu, "imu/data", self._on_imu, SENSOR_QOS, raw=True)
         self._last_seen: dict[str, int | None] = {k: None for k in ("imu", "dvl", "pressure",
                                                                     "position_fix")}
         self._last_pressure: PressureMeasurement | None = None
         #: Aiding measurements waiting for the next IMU sample: (stamp_ns, kind, seq, m).
         self._aiding: list[tuple[int, int, int, Any]] = []
         self._aiding_seq = 0
+        self._imu_ns: int | None = None  # stamp of the newest IMU sample published
         self._bad_messages = 0
         self._published = 0
         self._last_level = OK
@@ -171,7 +176,7 @@ class EkfNode(Node):
             if not self.ekf.initialized:
                 self._initialize(m)
                 self._aiding = [a for a in self._aiding if a[0] >= stamp_ns]
-            self._fuse_aiding(before_ns=stamp_ns)
+            self._fuse_aiding(before_ns=stamp_ns)  # held ones stamped before this sample
             late = self.ekf.counters()["late_dropped"]
             self.ekf.predict(m)
             if self.ekf.counters()["late_dropped"] > late:
@@ -186,6 +191,8 @@ class EkfNode(Node):
             pose_covariance_ned=self.ekf.pose_covariance_ned(),
             twist_covariance_frd=self.ekf.twist_covariance_frd(max(m.gyro_variance, 0.0))))
         self._published += 1
+        self._imu_ns = stamp_ns if self._imu_ns is None else max(self._imu_ns, stamp_ns)
+        self._fuse_aiding(before_ns=stamp_ns + 1)  # same-stamp ones that came before it
 
     def _on_dvl(self, msg: TwistWithCovarianceStamped) -> None:
         try:
@@ -230,17 +237,22 @@ class EkfNode(Node):
 
     # ------------------------------------------------------------ aiding
     def _queue(self, stamp_ns: int, kind: int, measurement: Any) -> None:
-        """Hold an aiding measurement until the next IMU sample.
+        """Fuse an aiding measurement once the IMU sample at or after its stamp is published.
 
-        Measurements are fused at the first IMU sample stamped after them, in
-        stamp order (DVL, then depth, then fix for equal stamps), so each
-        odometry message depends only on the stamps of what the filter has seen,
-        not on the order DDS delivered the topics: in lockstep the plant
-        publishes the aiding of step k a whole control round trip before the
-        IMU of step k+1, and two runs with the same seed match bit for bit.
+        An odometry message stamped ``t`` holds every aiding measurement
+        stamped before ``t`` and none stamped at or after it, so it depends only
+        on stamps, not on the order DDS delivered the topics (the filter's log
+        orders equal stamps by kind). A measurement stamped at or before the
+        newest IMU sample is fused on arrival, while the chain is busy
+        downstream, instead of at the next IMU sample, where it would delay the
+        next odometry; one that arrives first waits for its IMU sample. In
+        lockstep the aiding of step k goes out with the IMU of step k, and two
+        runs with the same seed match bit for bit.
         """
         self._aiding_seq += 1
         self._aiding.append((stamp_ns, kind, self._aiding_seq, measurement))
+        if self._imu_ns is not None and stamp_ns <= self._imu_ns:
+            self._fuse_aiding(before_ns=self._imu_ns + 1)
 
     def _fuse_aiding(self, *, before_ns: int) -> None:
         """Fuse the held measurements stamped before ``before_ns``, oldest first."""

@@ -496,15 +496,15 @@ class PlantNode(Node):
 
         The messages that start the control chain go first: the ground truth
         (feedback with ``nav: ground_truth``), then the IMU (it triggers the
-        EKF's odometry); ``/clock`` and the rest follow while the chain runs:
-        ``/clock`` wakes every node, and published first it kept both cores busy
-        while the chain's first message waited. No node reads the step's time
-        from its clock: each carries the message stamps. The EKF fuses an
-        aiding measurement at the first IMU sample stamped *after* it, so the
-        order of arrival within a step cannot change what it computes, and two
-        runs with the same seed match bit for bit. A topic nobody reads is not
-        converted (``_wanted``); the sensor noise is drawn either way, so the
-        random sequence does not depend on who listens.
+        EKF's odometry) and the aiding sensors; ``/clock`` and the rest follow
+        while the chain runs: ``/clock`` wakes every node, and published first
+        it kept both cores busy while the chain's first message waited. No
+        node reads the step's time from its clock: each carries the message
+        stamps. The EKF's odometry stamped t holds the aiding stamped before t
+        only, whatever the order of arrival, so two runs with the same seed
+        match bit for bit. A topic nobody reads is not converted (``_wanted``); the sensor
+        noise is drawn either way, so the random sequence does not depend on
+        who listens.
         """
         plant = self.plant
         measurements = plant.measure()
@@ -520,9 +520,9 @@ class PlantNode(Node):
                     t_ns, m.q_ned_frd, m.gyro_frd, m.specific_force_frd,
                     orientation_variance=m.orientation_variance,
                     gyro_variance=m.gyro_variance, accel_variance=m.accel_variance))
+        self._publish_aiding(stamp, aiding)
         if clock:
             self.pub_clock.publish(cdr.write_clock(t_ns))
-        self._publish_aiding(stamp, aiding)
         if self._wanted(self.pub_thrust):
             self.pub_thrust.publish(convert.thrusts_to_joint_state(stamp, self.names,
                                                                    plant.thrust_actual))

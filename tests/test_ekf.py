@@ -197,6 +197,28 @@ def test_late_measurements_replay_to_the_in_order_result(auvdh):
     assert delayed.counters()["dvl"] == in_order.counters()["dvl"]
 
 
+def test_equal_stamps_fuse_in_a_fixed_order_whatever_the_arrival(auvdh):
+    """IMU, then DVL, then depth at one stamp, in whichever order they come: the same bits."""
+    x, ms = _sequence(auvdh, seconds=2.0)
+    start = dict(t=0.0, p_ned=x[0:3], q=x[3:7], v_ned=[0.5, 0.0, 0.0])
+    by_stamp: dict[int, list] = {}
+    for m in ms:
+        by_stamp.setdefault(round(m.t * 1e9), []).append(m)
+    both = [k for k, group in by_stamp.items()
+            if {type(m) for m in group} >= {DvlMeasurement, PressureMeasurement}]
+    assert len(both) >= 5  # stamps with a DVL and a depth sample
+    results = []
+    for reverse in (False, True):
+        ekf = ErrorStateEkf(auvdh)
+        ekf.initialize(**start)
+        for k in sorted(by_stamp):
+            _feed(ekf, by_stamp[k][::-1] if reverse else by_stamp[k])
+        results.append((ekf.state(), ekf.covariance(), ekf.counters()))
+    np.testing.assert_array_equal(results[0][0], results[1][0])
+    np.testing.assert_array_equal(results[0][1], results[1][1])
+    assert results[1][2]["replays"] > results[0][2]["replays"] == 0
+
+
 def test_too_late_measurements_are_dropped(auvdh):
     x, ms = _sequence(auvdh, seconds=3.0)
     ekf = ErrorStateEkf(auvdh, buffer_seconds=0.5)

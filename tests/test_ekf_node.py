@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import time
 from pathlib import Path
 
 import numpy as np
@@ -82,29 +83,46 @@ def _start(processes, *extra: str) -> None:
                             "-p", "diagnostics_period:=0.2", *extra])
 
 
-def _lockstep(probe: Probe, suite: SensorSuite, truth, steps: int) -> list[int]:
-    """Publish each step's sensors (IMU last, as the plant does) and wait for its odometry."""
+def _lockstep(probe: Probe, suite: SensorSuite, truth, steps: int,
+              aiding_first: bool = True) -> list[int]:
+    """Publish each step's sensors and wait for its odometry.
+
+    ``aiding_first``: the step's DVL, pressure and fix go out before its IMU
+    sample; otherwise after its odometry came back (as the plant sends them).
+    """
     frame = suite.dvl_frame_id
     stamps = []
     for k in range(steps):
         t = k * DT
         x = truth(t)
         stamp = convert.stamp_from_nanoseconds(round(t * 1e9))
-        imu = None
+        imu, aiding = None, []
         for m in suite.measure(t, x, np.zeros(6)):
             if isinstance(m, ImuMeasurement):
                 imu = m
             elif isinstance(m, DvlMeasurement) and m.valid:
-                probe.dvl.publish(convert.dvl_to_msg(stamp, m.velocity_frd, m.variance, frame))
+                aiding.append((probe.dvl, convert.dvl_to_msg(stamp, m.velocity_frd, m.variance,
+                                                             frame)))
             elif isinstance(m, PressureMeasurement):
-                probe.pressure.publish(convert.pressure_to_msg(stamp, m.pressure_pa, m.variance))
+                aiding.append((probe.pressure, convert.pressure_to_msg(stamp, m.pressure_pa,
+                                                                       m.variance)))
             elif isinstance(m, PositionFixMeasurement):
-                probe.fix.publish(convert.position_fix_to_msg(stamp, m.p_ned, m.covariance_ned))
+                aiding.append((probe.fix, convert.position_fix_to_msg(stamp, m.p_ned,
+                                                                      m.covariance_ned)))
         msg = convert.imu_to_msg(
             stamp, imu.q_ned_frd, imu.gyro_frd, imu.specific_force_frd,
             orientation_variance=imu.orientation_variance, gyro_variance=imu.gyro_variance,
             accel_variance=imu.accel_variance)
+        if aiding_first:
+            for publisher, message in aiding:
+                publisher.publish(message)
         probe.send_imu(msg, f"odometry of step {k}")
+        if not aiding_first:
+            for publisher, message in aiding:
+                publisher.publish(message)
+            end = time.monotonic() + 0.05  # let them arrive before the next IMU sample
+            while time.monotonic() < end:
+                probe.node.spin()
         stamps.append(convert.stamp_to_nanoseconds(stamp))
     return stamps
 
@@ -142,6 +160,43 @@ def test_node_tracks_a_moving_vehicle_one_odometry_per_imu(processes, ros_node) 
     probe.wait(lambda: any(s.message == "navigating" for s in probe.ekf_statuses()), 10.0,
                "an OK diagnostic")
     assert processes.procs[0][1].poll() is None
+
+
+@pytest.mark.graph
+def test_odometry_does_not_depend_on_when_the_aiding_arrives(processes, ros_node) -> None:
+    """Aiding sent before its IMU sample or after its odometry: the same odometry, bit for bit
+    (held until its IMU sample in one case, fused on arrival in the other)."""
+    vehicle = load_vehicle("auvdh")
+
+    def truth(t):
+        return make_state(position=(0.4 * t, 0.0, 5.0 + 0.1 * t), quaternion=[1.0, 0, 0, 0],
+                          velocity=(0.4, 0.0, 0.1, 0.0, 0.0, 0.0))
+
+    runs = []
+    for aiding_first in (True, False):
+        _start(processes)
+        probe = Probe(ros_node)
+        probe.wait_matched()
+        probe.wait(lambda p=probe: p.odometry_sub.get_publisher_count() > 0, 30.0,
+                   "odometry publisher")
+        # best effort: a sample sent before the node's readers have matched this writer is
+        # lost, and one lost sample would make the runs differ; let discovery settle
+        end = time.monotonic() + 1.0
+        while time.monotonic() < end:
+            ros_node.spin()
+        suite = SensorSuite(vehicle, seed=4, rates={"imu": 1.0 / DT, "dvl": 10.0,
+                                                     "pressure": 25.0})
+        _lockstep(probe, suite, truth, 60, aiding_first=aiding_first)
+        runs.append([convert.odometry_from_msg(m) for m in probe.odometry])
+        ros_node.destroy_subscription(probe.odometry_sub)
+        processes.stop_all()
+    first, held = [r[0] for r in runs[0]], [r[1] for r in runs[0]]
+    second, on_arrival = [r[0] for r in runs[1]], [r[1] for r in runs[1]]
+    assert first == second and len(first) == 60
+    differ = [k for k in range(60) if not np.array_equal(held[k], on_arrival[k])]
+    assert not differ, f"odometry differs from step {differ[0]} on: {held[differ[0]]} vs " \
+                       f"{on_arrival[differ[0]]}"
+    assert not np.array_equal(held[-1], held[-2])  # the filter moved: not a vacuous match
 
 
 @pytest.mark.graph
