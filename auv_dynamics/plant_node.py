@@ -494,32 +494,36 @@ class PlantNode(Node):
         """Publish ground truth, the sensors due at this step, ``/clock`` (if ``clock``),
         thruster state and tether.
 
-        The messages that start the control chain go first: the ground truth
-        (feedback with ``nav: ground_truth``), then the IMU (it triggers the
-        EKF's odometry) and the aiding sensors; ``/clock`` and the rest follow
-        while the chain runs: ``/clock`` wakes every node, and published first
-        it kept both cores busy while the chain's first message waited. No
-        node reads the step's time from its clock: each carries the message
-        stamps. The EKF's odometry stamped t holds the aiding stamped before t
-        only, whatever the order of arrival, so two runs with the same seed
-        match bit for bit. A topic nobody reads is not converted (``_wanted``); the sensor
-        noise is drawn either way, so the random sequence does not depend on
-        who listens.
+        The message that starts the control chain goes first: the IMU when
+        something reads it (it triggers the EKF's odometry), else the ground
+        truth (feedback with ``nav: ground_truth``), sent before the sensors
+        are even simulated; then the other of the two and the aiding sensors.
+        ``/clock`` and the rest follow while the chain runs: ``/clock`` wakes
+        every node, and published first it kept both cores busy while the
+        chain's first message waited. No node reads the step's time from its
+        clock: each carries the message stamps. The EKF's odometry stamped t
+        holds the aiding stamped before t only, whatever the order of arrival,
+        so two runs with the same seed match bit for bit. A topic nobody reads
+        is not converted (``_wanted``); the sensor noise is drawn either way,
+        so the random sequence does not depend on who listens.
         """
         plant = self.plant
-        measurements = plant.measure()
-        if self._wanted(self.pub_truth):
+        imu_read, truth_read = self._wanted(self.pub_imu), self._wanted(self.pub_truth)
+        if truth_read and not imu_read:  # ground-truth feedback: no need to wait for the sensors
             self.pub_truth.publish(convert.odometry_to_cdr(plant.state, t_ns))
+        measurements = plant.measure()
         stamp = convert.stamp_from_nanoseconds(t_ns)
         aiding = []
         for m in measurements:
             if type(m).__name__ != "ImuMeasurement":
                 aiding.append(m)
-            elif self._wanted(self.pub_imu):
+            elif imu_read:
                 self.pub_imu.publish(convert.imu_to_cdr(
                     t_ns, m.q_ned_frd, m.gyro_frd, m.specific_force_frd,
                     orientation_variance=m.orientation_variance,
                     gyro_variance=m.gyro_variance, accel_variance=m.accel_variance))
+        if truth_read and imu_read:
+            self.pub_truth.publish(convert.odometry_to_cdr(plant.state, t_ns))
         self._publish_aiding(stamp, aiding)
         if clock:
             self.pub_clock.publish(cdr.write_clock(t_ns))
