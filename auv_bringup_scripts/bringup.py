@@ -296,9 +296,13 @@ class Monitor:
         self.node.create_subscription(Odometry, feedback_topic, self._on_truth, LATEST_ONLY_QOS,
                                       raw=True)
         from diagnostic_msgs.msg import DiagnosticArray
-        from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
-        late_joiner = QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE,
-                                 durability=DurabilityPolicy.TRANSIENT_LOCAL)
+        from rclpy.qos import QoSProfile
+
+        from auv_dynamics.ros.diagnostics import DIAGNOSTICS_QOS
+        # the nodes' diagnostics QoS (transient local: a late match still gets "done"),
+        # with room for every node's statuses between two samples
+        late_joiner = QoSProfile(depth=50, reliability=DIAGNOSTICS_QOS.reliability,
+                                 durability=DIAGNOSTICS_QOS.durability)
         self.node.create_subscription(DiagnosticArray, "/diagnostics", self._on_diagnostics,
                                       late_joiner)
         if lockstep:

@@ -512,7 +512,6 @@ class PlantNode(Node):
         if truth_read and not imu_read:  # ground-truth feedback: no need to wait for the sensors
             self.pub_truth.publish(convert.odometry_to_cdr(plant.state, t_ns))
         measurements = plant.measure()
-        stamp = convert.stamp_from_nanoseconds(t_ns)
         aiding = []
         for m in measurements:
             if type(m).__name__ != "ImuMeasurement":
@@ -524,6 +523,7 @@ class PlantNode(Node):
                     gyro_variance=m.gyro_variance, accel_variance=m.accel_variance))
         if truth_read and imu_read:
             self.pub_truth.publish(convert.odometry_to_cdr(plant.state, t_ns))
+        stamp = convert.stamp_from_nanoseconds(t_ns)  # for the typed messages that follow
         self._publish_aiding(stamp, aiding)
         if clock:
             self.pub_clock.publish(cdr.write_clock(t_ns))

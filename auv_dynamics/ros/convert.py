@@ -199,8 +199,13 @@ def _body_pair_to_vectors(a: ArrayLike) -> tuple[Vector3, Vector3]:
 def _body_pair_from_msg(first: Vector3, second: Vector3, what_first: str, what_second: str
                         ) -> tuple[float, ...]:
     """FRD 6-vector of two FLU Vector3 (twist or wrench), refusing NaN/inf."""
-    return (*frames.swap_body(*_vector3_from_msg(first, what_first)),
-            *frames.swap_body(*_vector3_from_msg(second, what_second)))
+    return (*_body_vector((first.x, first.y, first.z), what_first),
+            *_body_vector((second.x, second.y, second.z), what_second))
+
+
+def _body_vector(flu: Sequence[float], what: str) -> tuple[float, float, float]:
+    """FRD of an FLU 3-vector, refusing NaN/inf."""
+    return frames.swap_body(*_finite_floats(flu, what))
 
 
 # ----------------------------------------------------------------- wrench
@@ -245,8 +250,8 @@ def wrench_stamped_from_cdr(data: bytes, what: str = "wrench/command"
     """:func:`wrench_stamped_from_msg` of a serialized WrenchStamped (a raw subscription)."""
     stamp_ns, frame_id, d = _read(cdr.read_wrench_stamped, data, what)
     _check_frame(frame_id or BODY_FRAME, BODY_FRAME, what)
-    return stamp_ns, np.array((*frames.swap_body(*_finite_floats(d[0:3], f"{what} force")),
-                               *frames.swap_body(*_finite_floats(d[3:6], f"{what} torque"))))
+    return stamp_ns, np.array((*_body_vector(d[0:3], f"{what} force"),
+                               *_body_vector(d[3:6], f"{what} torque")))
 
 
 # --------------------------------------------------------------- odometry
@@ -265,8 +270,7 @@ def _state_from_message_frames(position: Sequence[float], orientation: Sequence[
     a quaternion off unit norm."""
     p = frames.swap_world(*_finite_floats(position, f"{what} position"))
     q = _attitude_from_xyzw(orientation, 1e-2, f"{what} orientation")
-    nu = (*frames.swap_body(*_finite_floats(linear, f"{what} linear")),
-          *frames.swap_body(*_finite_floats(angular, f"{what} angular")))
+    nu = (*_body_vector(linear, f"{what} linear"), *_body_vector(angular, f"{what} angular"))
     return np.array((*p, *q, *nu))
 
 
@@ -454,8 +458,8 @@ class ImuReading(NamedTuple):
 
 def _imu_reading(stamp_ns: int, frame_id: str, n: Sequence[float]) -> ImuReading:
     """Validated reading of an Imu's 37 numbers (the order of :func:`cdr.read_imu`)."""
-    gyro = np.array(frames.swap_body(*_finite_floats(n[13:16], "imu angular_velocity")))
-    accel = np.array(frames.swap_body(*_finite_floats(n[25:28], "imu linear_acceleration")))
+    gyro = np.array(_body_vector(n[13:16], "imu angular_velocity"))
+    accel = np.array(_body_vector(n[25:28], "imu linear_acceleration"))
     q = None
     if n[4] >= 0.0:
         q = np.array(_attitude_from_xyzw(n[0:4], 1e-2, "imu orientation"))

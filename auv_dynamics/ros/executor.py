@@ -125,34 +125,15 @@ class LeanExecutor(Executor):
 
     def _dispatch(self, wait_set: Any) -> bool:
         ready_waitables = [w for w in self._waitables if w.is_ready(wait_set)]
-        timers = wait_set.get_ready_entities("timer")
-        if timers:
-            for tmr in self._timers:
-                if tmr.handle.pointer in timers:
-                    self._run_timer(tmr)
-        subs = wait_set.get_ready_entities("subscription")
-        if subs:
-            for sub in self._subscriptions:
-                if sub.handle.pointer in subs:
-                    self._run_subscription(sub)
-        guards = wait_set.get_ready_entities("guard_condition")
-        if guards:
-            for gc in self._guards:
-                if gc.handle.pointer in guards and gc.callback is not None:
-                    _call(gc.callback)
-        clients = wait_set.get_ready_entities("client")
-        if clients:
-            for client in self._clients:
-                if client.handle.pointer in clients:
-                    self._run_client(client)
-        services = wait_set.get_ready_entities("service")
-        if services:
-            for srv in self._services:
-                if srv.handle.pointer in services:
-                    self._run_service(srv)
+        ran = [_run_ready(wait_set, kind, entities, run) for kind, entities, run in (
+            ("timer", self._timers, self._run_timer),
+            ("subscription", self._subscriptions, self._run_subscription),
+            ("guard_condition", self._guards, _run_guard),
+            ("client", self._clients, self._run_client),
+            ("service", self._services, self._run_service))]
         for waitable in ready_waitables:
             _drive(waitable.execute(waitable.take_data()))
-        return bool(ready_waitables or timers or subs or guards or clients or services)
+        return bool(ready_waitables) or any(ran)
 
     @staticmethod
     def _run_timer(tmr: Any) -> None:
@@ -200,6 +181,21 @@ class LeanExecutor(Executor):
         if header is None:
             return
         srv.send_response(_call(srv.callback, request, srv.srv_type.Response()), header)
+
+
+def _run_ready(wait_set: Any, kind: str, entities: list[Any], run: Any) -> bool:
+    """Run ``run`` on each of ``entities`` the wait set reports ready, in list order."""
+    ready = wait_set.get_ready_entities(kind)
+    if ready:
+        for entity in entities:
+            if entity.handle.pointer in ready:
+                run(entity)
+    return bool(ready)
+
+
+def _run_guard(gc: Any) -> None:
+    if gc.callback is not None:
+        _call(gc.callback)
 
 
 def _call(callback: Any, *args: Any) -> Any:
