@@ -72,6 +72,10 @@ class Recorder:
                                metrics_from=metrics_from)
 
 
+#: Bringup gives its children 8 s to leave on SIGINT before SIGTERM (bringup.Graph); a
+#: stop from the test must not SIGKILL it while it is still following that protocol.
+BRINGUP_STOP_TIMEOUT = 15.0
+
 def _bringup(processes, ros_domain: int, tmp_path: Path, scenario: str, *args: str,
              name: str = "bringup") -> subprocess.Popen:
     argv = [executable("auv-bringup"), scenario, "--domain-id", str(ros_domain),
@@ -186,7 +190,7 @@ def test_a_setpoint_sent_like_ros2_topic_pub_moves_the_vehicle(processes, ros_do
         return float(np.linalg.norm(x[:3] - target)) < 0.1
 
     wait_until(arrived, 120.0, ros_node.spin, "the vehicle at the setpoint")
-    processes.stop(proc)
+    processes.stop(proc, timeout=BRINGUP_STOP_TIMEOUT)
     assert proc.returncode == 0, processes.log("bringup")
 
 
@@ -212,7 +216,7 @@ def test_killing_the_controller_zeroes_thrust_and_bringup_names_it(processes, ro
     assert first_zero - killed_at <= 0.5 + 0.05  # + the timer callback's scheduling
     wait_until(lambda: "node 'controller' died" in processes.log("bringup"), 10.0,
                ros_node.spin, "bringup to report the dead node")
-    processes.stop(proc)
+    processes.stop(proc, timeout=BRINGUP_STOP_TIMEOUT)
     assert proc.returncode == 1
     assert "node(s) died: controller" in processes.log("bringup")
 
@@ -238,6 +242,6 @@ def test_real_driver_swap_with_no_plant(processes, ros_domain, ros_node, tmp_pat
     assert echoed[-1].name == ["t1", "t2", "t3", "t4", "t5", "t6"]
     assert "thrusters/command received" in processes.log("driver")
     assert "plant" not in _pids(tmp_path)
-    processes.stop(proc)
+    processes.stop(proc, timeout=BRINGUP_STOP_TIMEOUT)
     assert proc.returncode == 0, processes.log("bringup")
     assert math.isfinite(float(echoed[-1].effort[0]))
