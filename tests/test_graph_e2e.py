@@ -76,6 +76,7 @@ class Recorder:
 #: stop from the test must not SIGKILL it while it is still following that protocol.
 BRINGUP_STOP_TIMEOUT = 15.0
 
+
 def _bringup(processes, ros_domain: int, tmp_path: Path, scenario: str, *args: str,
              name: str = "bringup") -> subprocess.Popen:
     argv = [executable("auv-bringup"), scenario, "--domain-id", str(ros_domain),
