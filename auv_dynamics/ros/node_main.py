@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import signal
 import sys
+import threading
 from collections.abc import Callable, Sequence
 
 import rclpy
@@ -10,6 +12,9 @@ from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 
 from auv_dynamics.ros.executor import LeanExecutor
+
+#: Seconds the node's teardown may take before the process is ended (see run_node).
+TEARDOWN_LIMIT_S = 5
 
 
 def run_node(factory: Callable[[], Node], args: Sequence[str] | None = None) -> int:
@@ -30,7 +35,17 @@ def run_node(factory: Callable[[], Node], args: Sequence[str] | None = None) -> 
         print(f"error: {exc}", file=sys.stderr)
         code = 2
     finally:
+        # The middleware's teardown can hang in C (Fast DDS 2.14 was seen spinning in
+        # DomainParticipant::set_listener at node destruction), where no Python signal
+        # handler runs. SIGALRM left at its default action ends the process at the kernel
+        # level if the teardown takes longer than TEARDOWN_LIMIT_S, so it never lingers.
+        limited = threading.current_thread() is threading.main_thread()
+        if limited:
+            signal.signal(signal.SIGALRM, signal.SIG_DFL)
+            signal.alarm(TEARDOWN_LIMIT_S)
         if node is not None:
             node.destroy_node()
         rclpy.try_shutdown()
+        if limited:
+            signal.alarm(0)
     return code
