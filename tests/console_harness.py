@@ -86,6 +86,12 @@ class Page:
     def el(self, testid: str):
         return self.driver.find_element("css selector", f'[data-testid="{testid}"]')
 
+    def attribute(self, testid: str, name: str) -> str | None:
+        """An attribute of a hook read in one script: None while the hook is not built yet."""
+        return self.driver.execute_script(
+            "const e = document.querySelector(`[data-testid=\"${arguments[0]}\"]`);"
+            "return e ? e.getAttribute(arguments[1]) : null;", testid, name)
+
     def text(self, testid: str) -> str:
         return self.el(testid).text
 

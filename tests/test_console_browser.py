@@ -83,6 +83,9 @@ def page(graph):
             p.driver.get(graph["url"])
             wait_until(lambda: p.el("depth").get_attribute("data-value"), 30.0,
                        what="a depth on the page")
+            # The bars are built once the bridge has read the allocator's vehicle.
+            wait_until(lambda: p.attribute(f"thruster-{THRUSTERS[-1]}", "data-command")
+                       not in (None, ""), 60.0, what="the thruster bars")
             yield p
         finally:
             p.driver.quit()
@@ -106,8 +109,6 @@ def test_the_page_loads_without_errors_and_carries_every_hook(page, graph, tmp_p
     hooks = ["depth", "heading", "roll", "pitch", "sim-time", "mode-auto", "mode-manual",
              "setpoint-north", "setpoint-east", "setpoint-depth", "setpoint-heading",
              "setpoint-send", "stop-all", "diagnostics", *(f"thruster-{n}" for n in THRUSTERS)]
-    wait_until(lambda: page.el("thruster-t6").get_attribute("data-command") not in (None, ""),
-               20.0, what="thruster bars")
     for hook in hooks:
         assert page.el(hook).is_displayed(), hook
     wait_until(lambda: "/auv/plant" in page.text("diagnostics"), 20.0,
