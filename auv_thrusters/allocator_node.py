@@ -289,11 +289,12 @@ class AllocatorNode(Node):
         return None
 
     def _publish(self, stamp_ns: int, thrusts: np.ndarray, achieved: np.ndarray) -> None:
-        # the achieved wrench first: a controller's disturbance observer waits for it before
-        # it answers the next odometry, which the thrust command below sets going
+        # the thrust command first: it carries the lockstep chain on. The achieved wrench
+        # follows at once; a controller whose observer reads it holds the next odometry
+        # until it is in (controller_node), so the order of arrival does not change a bit.
+        self.pub_thrusters.publish(convert.thrusts_to_cdr(stamp_ns, self.names, thrusts))
         if self.pub_achieved.get_subscription_count() > 0:  # skip if unread
             self.pub_achieved.publish(convert.wrench_stamped_to_cdr(stamp_ns, achieved))
-        self.pub_thrusters.publish(convert.thrusts_to_cdr(stamp_ns, self.names, thrusts))
         for name, thrust in zip(self.names, thrusts, strict=True):
             if name in self.pub_single:
                 self.pub_single[name].publish(Float64(data=float(thrust)))
