@@ -107,11 +107,11 @@ class AchievedWrenches:
         for old in [s for s in self._by_stamp if s < stamp_ns]:
             del self._by_stamp[old]
 
-    def ready(self, allocator_present: bool) -> bool:
-        """Whether the next odometry may be answered now."""
-        if not self.wait or not allocator_present or self._previous_command is None:
-            return True
-        return self._previous_command in self._by_stamp
+    def missing(self) -> bool:
+        """Whether the next odometry would wait for an achieved wrench not in yet (it does
+        only while an allocator publishes one: the caller asks the graph after this)."""
+        return (self.wait and self._previous_command is not None
+                and self._previous_command not in self._by_stamp)
 
     def applied(self) -> np.ndarray | None:
         """The wrench applied since the previous command (None: take the command)."""
@@ -145,9 +145,10 @@ class CurrentEstimates:
         if len(self._by_stamp) > self.KEEP:
             del self._by_stamp[min(self._by_stamp)]
 
-    def ready(self, stamp_ns: int, publisher_present: bool) -> bool:
-        """Whether the odometry stamped ``stamp_ns`` may be answered now."""
-        return not self.wait or not publisher_present or stamp_ns in self._by_stamp
+    def missing(self, stamp_ns: int) -> bool:
+        """Whether the odometry stamped ``stamp_ns`` would wait for its estimate (it does
+        only while a navigation publishes one: the caller asks the graph after this)."""
+        return self.wait and stamp_ns not in self._by_stamp
 
     def for_odometry(self, stamp_ns: int) -> np.ndarray | None:
         """The estimate of that stamp (or, not waiting or late, the newest); older ones go."""
@@ -200,7 +201,7 @@ class ControllerNode(Node):
         self.achieved = AchievedWrenches(wait=bool(self.get_parameter("use_sim_time").value)
                                          and self.controller.observer is not None)
         self.achieved_timeout = p["achieved_timeout"]
-        self._pending: tuple[int, bytes] | None = None  # odometry waiting for its achieved
+        self._pending: tuple[int, tuple] | None = None  # odometry waiting for its inputs
         #: lockstep: the first odometry waits for the trajectory node's first plan
         self._plan_wait = bool(self.get_parameter("use_sim_time").value)
         self.create_subscription(WrenchStamped, "wrench/achieved", self._on_achieved,
@@ -297,27 +298,28 @@ class ControllerNode(Node):
         self.counts["odometry"] += 1
         self.last_odometry_ns = self._now_ns()
         try:
-            stamp_ns, frame_id, _, numbers = convert.read_odometry_cdr(data)
+            odometry = convert.read_odometry_cdr(data)
         except convert.MessageError as exc:
             self._reject("odometry", str(exc))
             return  # unreadable bytes carry no stamp to answer; the stale check zeroes the wrench
+        stamp_ns = odometry[0]
         if self._pending is not None:  # a newer odometry: answer the held one as it is
             self._answer(*self._pending, late=True)
         if not self._inputs_ready(stamp_ns):
-            self._pending = (stamp_ns, data)
+            self._pending = (stamp_ns, odometry)
             self._achieved_timer.reset()
             return
-        self._answer(stamp_ns, data)
+        self._answer(stamp_ns, odometry)
 
     def _inputs_ready(self, stamp_ns: int) -> bool:
         """The first plan (lockstep, see the module docstring), the achieved wrench before it
         and (if subscribed) the current estimate of it are in."""
         if self._plan_wait and self.plan is None and self.count_publishers("reference") > 0:
             return False
-        if not self.achieved.ready(self.count_publishers("wrench/achieved") > 0):
+        if self.achieved.missing() and self.count_publishers("wrench/achieved") > 0:
             return False
-        return not self.current_topic or self.currents.ready(
-            stamp_ns, self.count_publishers(self.current_topic) > 0)
+        return not (self.current_topic and self.currents.missing(stamp_ns)
+                    and self.count_publishers(self.current_topic) > 0)
 
     def _on_current_estimate(self, data: bytes) -> None:
         try:
@@ -355,14 +357,15 @@ class ControllerNode(Node):
             pending, self._pending = self._pending, None
             self._answer(*pending, late=True)
 
-    def _answer(self, stamp_ns: int, data: bytes, *, late: bool = False) -> None:
-        """The wrench of one odometry, with the stamp copied."""
+    def _answer(self, stamp_ns: int, odometry: tuple, *, late: bool = False) -> None:
+        """The wrench of one odometry (as :func:`convert.read_odometry_cdr` read it), with
+        the stamp copied."""
         if late:
             self.counts["achieved_late"] += 1
             self._pending = None
         tau = ZERO_WRENCH
         try:
-            _, frame_id, _, numbers = convert.read_odometry_cdr(data)
+            _, frame_id, _, numbers = odometry
             if frame_id != convert.WORLD_FRAME:
                 raise convert.MessageError(f"odometry frame_id is '{frame_id}', expected map")
             x = convert.state_of_odometry(numbers)
