@@ -108,6 +108,25 @@ def test_joint_state_sequences_align_like_rclpy(count: int, frame: str) -> None:
         assert deserialize_message(written, JointState) == msg
 
 
+@pytest.mark.parametrize("count", [0, 1, 3, 8])
+@pytest.mark.parametrize("frame", ["", "x", "base_link"])
+def test_the_efforts_template_writes_what_rclpy_reads_and_the_writer_writes(count: int, frame: str) -> None:
+    rng = random.Random(10 + count)
+    template = None
+    for stamp in (0, 1, 999_999_999, 3_000_000_007, 1_797_318_951_109_248_346):
+        names = [f"t{'y' * rng.randrange(7)}{k}" for k in range(count)]
+        template = cdr.EffortsTemplate(frame, names)
+        for _ in range(3):  # the same template, new stamps and efforts
+            msg = JointState(name=names, effort=_numbers(rng, count))
+            msg.header.frame_id = frame
+            _stamp(msg, stamp)
+            written = template.write(stamp, msg.effort)
+            assert deserialize_message(written, JointState) == msg
+            assert written == cdr.write_joint_state(stamp, frame, names, effort=msg.effort)
+            stamp += 20_000_000
+    assert template is not None
+
+
 def test_clock_and_negative_stamps() -> None:
     clock = Clock()
     clock.clock.sec, clock.clock.nanosec = 5, 9

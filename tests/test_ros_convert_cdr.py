@@ -17,7 +17,7 @@ from sensor_msgs.msg import Imu, JointState
 
 from auv_dynamics import make_state
 from auv_dynamics import quaternion as quat
-from auv_dynamics.ros import convert
+from auv_dynamics.ros import cdr, convert
 
 RNG = np.random.default_rng(11)
 NAMES = ["port", "starboard", "vertical_front", "vertical_rear"]
@@ -128,6 +128,11 @@ def test_thrust_twins(case: str) -> None:
     data = serialize_message(msg)
     _same_outcome(lambda: convert.thrusts_from_joint_state(msg, NAMES),
                   lambda: convert.thrusts_from_cdr(data, NAMES))
+    if case in ("ok", "nan"):  # the allocator's own layout, read at fixed offsets
+        own = convert.thrusts_to_cdr(8, NAMES, efforts)
+        assert cdr.EffortsTemplate("", NAMES).read(own) is not None
+        _same_outcome(lambda: convert.thrusts_from_joint_state(msg, NAMES),
+                      lambda: convert.thrusts_from_cdr(own, NAMES))
 
 
 @pytest.mark.parametrize("orientation", [True, False])

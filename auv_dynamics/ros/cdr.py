@@ -116,6 +116,10 @@ class Reader:
         return [self.string() for _ in range(count)]
 
 
+#: A ``builtin_interfaces/Time`` (sec, nanosec) right after the encapsulation header.
+_STAMP = struct.Struct("<iI")
+
+
 class Writer:
     """Writes fields in order into a little-endian classic-CDR message."""
 
@@ -254,6 +258,51 @@ def write_joint_state(stamp_ns: int, frame_id: str, names: Sequence[str],
     writer.double_sequence(velocity)
     writer.double_sequence(effort)
     return writer.bytes()
+
+
+class EffortsTemplate:
+    """``sensor_msgs/JointState`` messages of fixed frame and names that carry efforts only.
+
+    Everything but the stamp and the efforts is the same in every such message
+    (the names, the empty positions and velocities, the padding before the
+    efforts, whose offset depends on the names only), so it is written once;
+    :meth:`write` gives the bytes :func:`write_joint_state` gives, and
+    :meth:`read` takes such a message apart, a message per control step without
+    re-encoding or re-reading the names.
+    """
+
+    __slots__ = ("_head", "_tail", "_efforts")
+
+    def __init__(self, frame_id: str, names: Sequence[str]) -> None:
+        writer = Writer()
+        write_header(writer, 0, frame_id)
+        writer.string_sequence(names)
+        writer.double_sequence(())
+        writer.double_sequence(())
+        writer.uint32(len(names))
+        if names:
+            writer._align(8)
+        layout = writer.bytes()
+        self._head = layout[:4]  # the encapsulation header; the stamp follows
+        self._tail = layout[12:]
+        self._efforts = _struct(f"<{len(names)}d")
+
+    def read(self, data: bytes) -> tuple[int, tuple[float, ...]] | None:
+        """``(stamp_ns, efforts)`` of a message laid out as this template's (little-endian,
+        the same frame, names and empty positions and velocities), else None: the caller
+        then reads it field by field (:func:`read_joint_state`)."""
+        end = 12 + len(self._tail)
+        if (len(data) < end + self._efforts.size or data[:4] != self._head
+                or data[12:end] != self._tail):
+            return None
+        sec, nanosec = _STAMP.unpack_from(data, 4)
+        return sec * _NANOSECONDS_PER_SECOND + nanosec, self._efforts.unpack_from(data, end)
+
+    def write(self, stamp_ns: int, efforts: Sequence[float]) -> bytes:
+        """The message of this stamp and these efforts (one per name, in order)."""
+        sec, nanosec = divmod(int(stamp_ns), _NANOSECONDS_PER_SECOND)
+        return b"".join((self._head, _STAMP.pack(sec, nanosec), self._tail,
+                         self._efforts.pack(*efforts)))
 
 
 def write_clock(stamp_ns: int) -> bytes:

@@ -3,6 +3,7 @@ elevation (``map`` ENU) and thrusts by thruster name."""
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Sequence
 
 import numpy as np
@@ -135,7 +136,15 @@ def thrusts_to_joint_state(stamp: Time, names: Sequence[str], thrusts: ArrayLike
 def thrusts_to_cdr(stamp_ns: int, names: Sequence[str], thrusts: ArrayLike) -> bytes:
     """Serialized :func:`thrusts_to_joint_state` (for a raw publisher)."""
     efforts = np.asarray(thrusts, dtype=float).reshape(-1).tolist()
-    return cdr.write_joint_state(stamp_ns, "", names, effort=efforts)
+    if len(efforts) != len(names):
+        raise MessageError(f"{len(efforts)} thrusts for {len(names)} thruster names")
+    return _efforts_template(tuple(names)).write(stamp_ns, efforts)
+
+
+@functools.lru_cache(maxsize=32)
+def _efforts_template(names: tuple[str, ...]) -> cdr.EffortsTemplate:
+    """One template per set of thruster names (a vehicle's, written once per process)."""
+    return cdr.EffortsTemplate("", names)
 
 
 def thrusts_from_joint_state(msg: JointState, names: Sequence[str]) -> tuple[int, FloatArray]:
@@ -149,7 +158,15 @@ def thrusts_from_joint_state(msg: JointState, names: Sequence[str]) -> tuple[int
 
 
 def thrusts_from_cdr(data: bytes, names: Sequence[str]) -> tuple[int, FloatArray]:
-    """:func:`thrusts_from_joint_state` of a serialized JointState (a raw subscription)."""
+    """:func:`thrusts_from_joint_state` of a serialized JointState (a raw subscription).
+
+    A message laid out as the allocator writes it (the vehicle's names in order,
+    efforts only) is read at fixed offsets; any other is read field by field.
+    """
+    known = _efforts_template(tuple(names)).read(data)
+    if known is not None:
+        stamp_ns, efforts = known
+        return stamp_ns, np.array(finite_floats(efforts, "thrusters/command effort"))
     stamp_ns, _, given, _, _, efforts = read_cdr(cdr.read_joint_state, data, "thrusters/command")
     return stamp_ns, thrusts_by_name(given, efforts, names)
 
