@@ -103,25 +103,35 @@ class VectorNavigation:
         self.params = EkfParams.from_vehicle(vehicle)
         self.ekf = VectorEkf(self.params, len(configs))
         self._rngs = [np.random.default_rng(np.random.SeedSequence([s, 7])) for s in seeds]
+        self._current_rngs = [np.random.default_rng(np.random.SeedSequence([s, 11]))
+                              for s in seeds]
         self._waves = environment.waves
         self._nees: list[FloatArray] = []
-        self._columns: FloatArray | None = None
+        self._currents: list[FloatArray] = []
+        self._columns: dict[str, FloatArray] = {}
         self._safe = make_state()[:, None]
         sensors = self.sensors.params
-        self._dvl_var = self.ekf.dvl_variance(sensors.dvl.noise_std ** 2)
+        self._dvl_var = self.ekf.variance(sensors.dvl.noise_std ** 2)
+        self._water_var = self.ekf.variance(sensors.dvl.water_track_noise_std ** 2)
+        self._mag_var = self.ekf.variance(sensors.magnetometer.noise_std_t ** 2)
         self._pressure_var = sensors.pressure.noise_std_pa ** 2
 
-    def _initialize(self, t: float, x: FloatArray) -> None:
+    def _initialize(self, t: float, x: FloatArray, current: FloatArray) -> None:
         """``NavigationPipeline._initialize`` of every run (the serial functions, per run)."""
         p0 = self.params.initial_covariance()
         std = np.sqrt(np.diag(p0)[PVA])
-        nominal = np.zeros((NOMINAL_SIZE, x.shape[1]))
+        layout = self.ekf.layout
+        nominal = np.zeros((layout.nominal_size, x.shape[1]))
         for i, rng in enumerate(self._rngs):
             err = rng.standard_normal(PVA.stop - PVA.start) * std
             q = quat.multiply(x[3:7, i], quat.exp(err[DTHETA]))
             v_ned = quat.rotate(x[3:7, i], x[7:10, i]) + err[DV]
             nominal[:, i] = np.concatenate([x[0:3, i] + err[DP], v_ned, quat.normalize(q),
-                                            np.zeros(6), [self.params.depth_bias, 0.0]])
+                                            np.zeros(6), [self.params.depth_bias, 0.0],
+                                            np.zeros(layout.nominal_size - NOMINAL_SIZE)])
+            if layout.dc is not None:  # NavigationPipeline._initial_current
+                draw = self._current_rngs[i].standard_normal(2)
+                nominal[layout.nom_c, i] = current[:2, i] + draw * np.sqrt(np.diag(p0)[layout.dc])
         cov = 0.5 * (p0 + p0.T)
         self.ekf.initialize(round(t * NANOSECONDS), nominal,
                             np.broadcast_to(cov, (x.shape[1], *cov.shape)).copy())
@@ -129,20 +139,24 @@ class VectorNavigation:
     def update(self, t: float, x_true: FloatArray, nu_dot: FloatArray, alive: FloatArray,
                fail: Fail, *, current: FloatArray | None = None,
                thrusts: FloatArray | None = None) -> FloatArray:
-        """Every run's estimate at ``t`` (dead runs are fed a harmless state); the filter of
-        today has no current states and no compass, so ``current`` and ``thrusts`` are not
-        read."""
+        """Every run's estimate at ``t`` (dead runs are fed a harmless state); ``current``
+        (3, N) NED m/s and ``thrusts`` (n, N) as the serial runner passes them."""
         x = np.where(alive, x_true, self._safe)
         nu_dot = np.where(alive, nu_dot, 0.0)
+        current = np.zeros_like(x[0:3]) if current is None else np.where(alive, current, 0.0)
+        # a run in still water is passed no current (None): its truth is zero
+        current = np.where(np.any(current != 0.0, axis=0), current, 0.0)
         if not self._nees:
-            self._initialize(t, x)
-        samples = self.sensors.measure(t, x, nu_dot)
+            self._initialize(t, x, current)
+        samples = self.sensors.measure(t, x, nu_dot, current=current, thrusts=thrusts)
         ekf = self.ekf
         if samples.imu is not None:
             ekf.propagate(samples.t_ns, *samples.imu)
         if samples.dvl is not None:
             velocity, valid = samples.dvl
             ekf.update_dvl(velocity, self._dvl_var, valid & alive)
+        if samples.water is not None:
+            ekf.update_water_track(samples.water, self._water_var, alive.copy())
         if samples.pressure is not None:
             pressure = samples.pressure
             for i, forcing in self._waves:  # the pressure sensor feels the waves
@@ -151,18 +165,31 @@ class VectorNavigation:
                         samples.t_ns / NANOSECONDS, x[:, i]))
             depth, var = ekf.depth_of(pressure, self._pressure_var)
             ekf.update_depth(samples.t_ns, depth, var, alive.copy())
-        self._nees.append(ekf.nees(x))
+        if samples.magnetometer is not None:
+            ekf.update_heading(samples.magnetometer, self._mag_var, alive.copy())
+        self._nees.append(ekf.nees(x, current))
+        estimate = ekf.current()
+        if estimate is not None:
+            self._currents.append(estimate)
         return ekf.state()
 
+    def _column(self, name: str, rows: list[FloatArray]) -> FloatArray:
+        """The history ``rows`` as one array (made again only when it has grown)."""
+        cached = self._columns.get(name)
+        if cached is None or cached.shape[0] != len(rows):
+            cached = self._columns[name] = np.array(rows)
+        return cached
+
     def current_history(self, i: int) -> FloatArray | None:
-        """None: this filter carries no current states."""
-        return None
+        """Run ``i``'s current estimate after each update (NED m/s, NaN without current
+        states)."""
+        if not self._currents:
+            return np.full((len(self._nees), 3), np.nan)
+        return self._column("current", self._currents)[:, :, i].copy()
 
     def nees(self, i: int) -> list[float]:
         """Run ``i``'s NEES after each update."""
-        if self._columns is None or self._columns.shape[0] != len(self._nees):
-            self._columns = np.array(self._nees)
-        return self._columns[:, i].tolist()
+        return self._column("nees", self._nees)[:, i].tolist()
 
 
 def make_navigation(configs: Sequence[SimConfig], vehicle: Vehicle,

@@ -1,14 +1,18 @@
-"""The navigation sensors of N runs as arrays: IMU, DVL and pressure, each run's own noise.
+"""The navigation sensors of N runs as arrays: IMU, DVL (bottom and water track), pressure
+and magnetometer, each run's own noise.
 
 The batch form of :class:`~auv_dynamics.sensors.SensorSuite` (the offline
-navigation's: no position fix, the vehicle file's rates). Each run draws from the
-generators its serial suite would have (``SeedSequence(seed).spawn(4)``), in the
+navigation's: no position fix, the vehicle file's rates, the default seabed and
+field; the altimeter is not sampled: its generator is its own and the filter fuses
+it only over a seabed it is told, which a batch never is). Each run draws from the
+generators its serial suite would have (``SeedSequence(seed).spawn(7)``), in the
 same order: a generator's normals come out the same whether drawn one call at a
 time or in blocks, so each sensor's normals are drawn ahead in blocks
 (:class:`NormalStreams`) and taken in the serial order. The biases and the DVL
 scale error a suite draws when it is made are checked against a serial suite of
 each run (:class:`SensorMismatch` if they differ: the caller then runs the serial
-suites). The measurement formulas are those of :mod:`auv_dynamics.sensors.models`.
+suites). The measurement formulas are those of :mod:`auv_dynamics.sensors.models`
+and :mod:`auv_dynamics.sensors.magnetometer`.
 """
 
 from __future__ import annotations
@@ -20,7 +24,16 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from auv_control.batch.kernels import cross, dot, matvec, normalized_dot, unit_rotation
+from auv_control.batch.kernels import (
+    cross,
+    dot,
+    matvec,
+    normalized_dot,
+    stack,
+    transposed,
+    unit_rotation,
+)
+from auv_dynamics.geomagnetic import GeomagneticField
 from auv_dynamics.sensors import NANOSECONDS, Schedule, SensorSuite, sensor_params
 from auv_dynamics.sensors.params import mounting_rotation
 from auv_dynamics.vehicle import Vehicle
@@ -63,6 +76,8 @@ class Samples:
     imu: tuple[FloatArray, FloatArray] | None  #: gyro (3, N) rad/s, specific force (3, N)
     dvl: tuple[FloatArray, FloatArray] | None  #: velocity (3, N) m/s, valid (N,)
     pressure: FloatArray | None  #: (N,) Pa
+    water: FloatArray | None = None  #: water-track velocity (3, N) m/s (always valid)
+    magnetometer: FloatArray | None = None  #: raw field (3, N) T, FRD
 
 
 class VectorSensors:
@@ -71,21 +86,26 @@ class VectorSensors:
     def __init__(self, vehicle: Vehicle, seeds: Sequence[int]) -> None:
         p = sensor_params(vehicle)
         self.params = p
-        gens = [[np.random.default_rng(s) for s in np.random.SeedSequence(seed).spawn(4)]
+        gens = [[np.random.default_rng(s) for s in np.random.SeedSequence(seed).spawn(7)]
                 for seed in seeds]
-        imu, dvl, prs = p.imu, p.dvl, p.pressure
+        imu, dvl, prs, mag = p.imu, p.dvl, p.pressure, p.magnetometer
         self.gyro_bias = np.array([g[0].normal(0.0, imu.gyro_bias_std, 3) for g in gens]).T
         self.accel_bias = np.array([g[0].normal(0.0, imu.accel_bias_std, 3) for g in gens]).T
         self.scale_error = np.array([float(g[1].normal(0.0, dvl.scale_factor_std))
                                      for g in gens])
         self.pressure_bias = np.array([float(prs.installation_bias_m + g[2].normal(
             0.0, prs.bias_calibration_std_m)) for g in gens])
+        self._soft_iron, self._hard_iron = self._magnetometer_errors([g[4] for g in gens])
         self._check(vehicle, seeds)
         self._imu = NormalStreams([g[0] for g in gens], 15)
         self._dvl = NormalStreams([g[1] for g in gens], 3)
         self._pressure = NormalStreams([g[2] for g in gens], 1)
-        self._schedules = {n: Schedule(getattr(p, n).rate_hz) for n in ("imu", "dvl",
-                                                                        "pressure")}
+        self._mag = NormalStreams([g[4] for g in gens], 3)
+        self._water = NormalStreams([g[6] for g in gens], 3)
+        self._schedules = {n: Schedule(getattr(p, n).rate_hz)
+                           for n in ("imu", "dvl", "pressure", "magnetometer")}
+        self._field_ned = GeomagneticField().ned()
+        self._k = np.array(mag.thrust_interference_t_per_n)
         self._last_imu_ns: int | None = None
         self._gyro_std = imu.gyro_noise_density * math.sqrt(imu.rate_hz)
         self._accel_std = imu.accel_noise_density * math.sqrt(imu.rate_hz)
@@ -94,28 +114,55 @@ class VectorSensors:
         self._prs_r = list(prs.lever_arm)
         self._rho_g = p.water_density * p.gravity
 
+    def _magnetometer_errors(self, rngs: Sequence[np.random.Generator]
+                             ) -> tuple[FloatArray, FloatArray]:
+        """Each run's true soft-iron stack (N, 3, 3) and hard-iron rows (3, N), drawn as
+        :class:`~auv_dynamics.sensors.magnetometer.MagnetometerModel` draws them."""
+        mag = self.params.magnetometer
+        soft, hard = [], []
+        for rng in rngs:
+            residual = rng.normal(0.0, mag.soft_iron_residual_std, (3, 3))
+            soft.append(np.array(mag.soft_iron) + 0.5 * (residual + residual.T))
+            hard.append(np.array(mag.hard_iron_t) + rng.normal(
+                0.0, mag.hard_iron_residual_std_t, 3))
+        return np.array(soft), np.array(hard).T
+
     def _check(self, vehicle: Vehicle, seeds: Sequence[int]) -> None:
         for i, seed in enumerate(seeds):
             suite = SensorSuite(vehicle, seed=seed)
             same = (np.array_equal(suite.gyro_bias, self.gyro_bias[:, i])
                     and np.array_equal(suite.accel_bias, self.accel_bias[:, i])
                     and suite.dvl_scale_error == self.scale_error[i]
-                    and suite.pressure_bias_m == self.pressure_bias[i])
+                    and suite.pressure_bias_m == self.pressure_bias[i]
+                    and np.array_equal(suite.magnetometer.soft_iron, self._soft_iron[i])
+                    and np.array_equal(suite.magnetometer.hard_iron, self._hard_iron[:, i]))
             if not same:
                 raise SensorMismatch(f"seed {seed}: the batch's sensor draws differ from the "
                                      "serial suite's")
 
-    def measure(self, t: float, x: FloatArray, nu_dot: FloatArray) -> Samples:
-        """What is due at ``t`` for true states ``x`` (13, N) and accelerations (6, N)."""
+    def measure(self, t: float, x: FloatArray, nu_dot: FloatArray, *,
+                current: FloatArray | None = None,
+                thrusts: FloatArray | None = None) -> Samples:
+        """What is due at ``t`` for true states ``x`` (13, N) and accelerations (6, N);
+        ``current`` (3, N) NED m/s (a run whose column is zero is in still water, as the
+        serial runner passes it), ``thrusts`` (n, N) N for the magnetometer."""
         t_ns = round(t * NANOSECONDS)
+        p = self.params
         q = normalized_dot(*x[3:7])
         rot = unit_rotation(*q)
         imu = self._measure_imu(t_ns, rot, x, nu_dot) if self._schedules["imu"].due(t_ns) \
             else None
-        dvl = self._measure_dvl(rot, x) if self._schedules["dvl"].due(t_ns) else None
+        dvl = water = None
+        if self._schedules["dvl"].due(t_ns):
+            dvl = self._measure_dvl(rot, x)
+            if p.dvl.water_track:
+                water = self._measure_water(rot, x, current)
         pressure = (self._measure_pressure(rot, x) if self._schedules["pressure"].due(t_ns)
                     else None)
-        return Samples(t_ns, imu, dvl, pressure)
+        mag = None
+        if self._schedules["magnetometer"].due(t_ns) and p.magnetometer.enabled:
+            mag = self._measure_magnetometer(rot, thrusts)
+        return Samples(t_ns, imu, dvl, pressure, water, mag)
 
     def _measure_imu(self, t_ns: int, rot, x: FloatArray, nu_dot: FloatArray
                      ) -> tuple[FloatArray, FloatArray]:
@@ -148,6 +195,30 @@ class VectorSensors:
         velocity = np.array([(1.0 + self.scale_error) * s for s in seen])
         velocity = velocity + dvl.noise_std * self._dvl.take(3)
         return np.where(valid, velocity, 0.0), valid
+
+    def _measure_water(self, rot, x: FloatArray, current: FloatArray | None) -> FloatArray:
+        """``DvlModel.measure_water``: ``(1 + s) C^T (v + omega x r - R^T v_c) + n_w``."""
+        dvl = self.params.dvl
+        wr = cross(x[10:13], self._dvl_r)
+        relative = np.array([x[7 + i] + wr[i] for i in range(3)])
+        if current is not None:
+            still = ~np.any(current != 0.0, axis=0)
+            moved = relative - matvec(transposed(stack(rot)), current)
+            relative = np.where(still, relative, moved)
+        seen = matvec(self._dvl_c.T, relative)
+        velocity = np.array([(1.0 + self.scale_error) * s for s in seen])
+        return velocity + dvl.water_track_noise_std * self._water.take(3)
+
+    def _measure_magnetometer(self, rot, thrusts: FloatArray | None) -> FloatArray:
+        """``MagnetometerModel.measure``: ``S (R^T B) + b [+ k sum |f|] + n``."""
+        mag = self.params.magnetometer
+        body = matvec(transposed(stack(rot)), self._field_ned[:, None])
+        m = matvec(self._soft_iron, body) + self._hard_iron
+        if thrusts is not None and np.any(self._k):
+            # np.sum of each run's thrusts as the serial model sums them (pairwise from 8 on)
+            total = np.array([float(np.sum(np.abs(f))) for f in np.asarray(thrusts).T])
+            m = m + self._k[:, None] * total
+        return m + mag.noise_std_t * self._mag.take(3)
 
     def _measure_pressure(self, rot, x: FloatArray) -> FloatArray:
         prs = self.params.pressure
