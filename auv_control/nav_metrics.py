@@ -26,6 +26,41 @@ def attitude_error_deg(q_true: ArrayLike, q_est: ArrayLike) -> float:
     return math.degrees(float(np.linalg.norm(quat.attitude_error(q_true, q_est))))
 
 
+def attitude_errors_deg(q_true: ArrayLike, q_est: ArrayLike) -> FloatArray:
+    """:func:`attitude_error_deg` of (N, 4) attitude pairs, the same floats, as arrays.
+
+    The serial steps of :func:`auv_dynamics.quaternion.attitude_error` on columns:
+    ``q_e = q_t* (x) q`` (the product written in its order), ``-q_e`` where
+    ``Re(q_e) < 0``, normalised by ``sqrt(q_e . q_e)``, ``2 atan2(|v|, w) / |v| v``
+    (``2 v`` for ``|v| < 1e-12``), its norm in degrees; the dot products as stacked
+    ``vecdot`` (numpy's 1-D product), ``atan2`` and ``degrees`` of :mod:`math`. Pairs
+    the serial function refuses (non-finite, zero) go through it, so it raises alike.
+    """
+    qt = np.asarray(q_true, dtype=float).reshape(-1, 4)
+    qe = np.asarray(q_est, dtype=float).reshape(-1, 4)
+    if not (np.all(np.isfinite(qt)) and np.all(np.isfinite(qe))):
+        return np.array([attitude_error_deg(a, b) for a, b in zip(qt, qe, strict=True)])
+    pw, px, py, pz = qt.T[0], -qt.T[1], -qt.T[2], -qt.T[3]
+    qw, qx, qy, qz = qe.T
+    e = np.stack([pw * qw - px * qx - py * qy - pz * qz,
+                  pw * qx + px * qw + py * qz - pz * qy,
+                  pw * qy - px * qz + py * qw + pz * qx,
+                  pw * qz + px * qy - py * qx + pz * qw], axis=1)
+    e = np.where(e[:, :1] < 0.0, -e, e)
+    norm = np.sqrt(np.vecdot(e, e))
+    if np.any(norm < 1e-12):
+        return np.array([attitude_error_deg(a, b) for a, b in zip(qt, qe, strict=True)])
+    e = e / norm[:, None]
+    vec = np.ascontiguousarray(e[:, 1:])
+    sin_half = np.sqrt(np.vecdot(vec, vec))
+    small = sin_half < 1e-12
+    half = np.array(list(map(math.atan2, np.where(small, 1.0, sin_half).tolist(),
+                             e[:, 0].tolist())))
+    scale = np.where(small, 2.0, 2.0 * half / np.where(small, 1.0, sin_half))
+    rot = np.ascontiguousarray(scale[:, None] * vec)
+    return np.array(list(map(math.degrees, np.sqrt(np.vecdot(rot, rot)).tolist())))
+
+
 def headings(q: ArrayLike) -> FloatArray:
     """Heading (yaw of ZYX Euler angles, rad, from true north) of (N, 4) attitudes ``[w,x,y,z]``."""
     q = np.asarray(q, dtype=float).reshape(-1, 4)
@@ -82,8 +117,7 @@ def navigation_metrics(t: ArrayLike, x_true: ArrayLike, x_est: ArrayLike,
         raise ValueError(f"metrics_from={metrics_from} s is after the last sample {t[-1]} s")
     horizontal = np.linalg.norm(xe[:, NORTH_EAST] - xt[:, NORTH_EAST], axis=1)
     distance = float(np.sum(np.linalg.norm(np.diff(xt[:, NORTH_EAST], axis=0), axis=1)))
-    attitude = np.array([attitude_error_deg(a, b) for a, b in zip(
-        xt[window, QUATERNION], xe[window, QUATERNION], strict=True)])
+    attitude = attitude_errors_deg(xt[window, QUATERNION], xe[window, QUATERNION])
     heading = heading_errors_deg(xt[window, QUATERNION], xe[window, QUATERNION])
     nees_mean = None
     if nees is not None:

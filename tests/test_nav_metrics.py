@@ -9,6 +9,8 @@ import pytest
 
 from auv_control.nav_metrics import (
     METRIC_KEYS,
+    attitude_error_deg,
+    attitude_errors_deg,
     current_errors,
     heading_errors_deg,
     headings,
@@ -56,3 +58,21 @@ def test_no_current_estimate_is_none_and_a_partial_one_is_refused():
         navigation_metrics(t, xt, xt, current_true=np.zeros((3, 3)), current_est=nan)
     with pytest.raises(ValueError, match="current_true and current_est"):
         navigation_metrics(t, xt, xt, current_true=np.zeros((2, 3)), current_est=np.zeros((2, 3)))
+
+
+def test_the_array_attitude_errors_are_the_per_sample_floats():
+    """``attitude_errors_deg`` against the per-sample function it replaces in the metrics,
+    bit for bit: random pairs at every scale of error, equal, opposite and unnormalised
+    attitudes; a pair the serial function refuses raises the same error."""
+    rng = np.random.default_rng(3)
+    q = rng.standard_normal((4000, 4))
+    q /= np.linalg.norm(q, axis=1)[:, None]
+    other = q + rng.standard_normal((4000, 4)) * np.exp(rng.uniform(-35.0, 0.5, (4000, 1)))
+    other[:50] = q[:50]
+    other[50:100] = -q[50:100]
+    other[100:150] *= 1.7
+    serial = np.array([attitude_error_deg(a, b) for a, b in zip(q, other, strict=True)])
+    assert np.array_equal(attitude_errors_deg(q, other), serial)
+    other[7] = np.nan
+    with pytest.raises(quat.QuaternionError):
+        attitude_errors_deg(q, other)
