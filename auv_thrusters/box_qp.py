@@ -91,6 +91,8 @@ class FreeSetSolver:
             self.kkt[n:, :n] = self.a
             self.tail = list(range(n, n + k))
         self.cache: dict[tuple[int, ...], tuple] = {}
+        #: whether ``A`` on a free set has full row rank, per free set (None: not cached)
+        self.rank_cache: dict[tuple[int, ...], bool] | None = {}
 
     def _factor(self, free: list[int]) -> tuple:
         if self.a is None:
@@ -152,7 +154,7 @@ def box_qp(
     # status: -1 fixed on the lower bound, +1 fixed on the upper bound, 0 free. All
     # start free; a bound joins the working set only when a step runs into it, which
     # keeps the working set (with A) linearly independent and the multipliers unique.
-    status = _start_status(working_set, x_l, lo_l, hi_l, a)
+    status = _start_status(working_set, x_l, lo_l, hi_l, a, solver.rank_cache)
     limit = max_iterations if max_iterations is not None else 4 * n + 10
     tolerance = 1e-11 * (1.0 + float(abs(g).max()) + solver.h_max * max(map(abs, x_l)))
     tiny = 1e-12 * (1.0 + max(map(abs, x_l)) + max(map(abs, lo_l)) + max(map(abs, hi_l)))
@@ -229,8 +231,11 @@ def _release(status: list[int], grad: list[float], tolerance: float) -> int:
 
 
 def _start_status(working_set: Sequence[int] | None, x: list[float], lo: list[float],
-                  hi: list[float], a: FloatArray | None) -> list[int]:
-    """Start working set: the requested bounds that hold at ``x`` and keep ``A_F`` full rank."""
+                  hi: list[float], a: FloatArray | None,
+                  rank_cache: dict[tuple[int, ...], bool] | None = None) -> list[int]:
+    """Start working set: the requested bounds that hold at ``x`` and keep ``A_F`` full rank
+    (the rank of each free set's ``A_F`` looked up in ``rank_cache`` when given: it
+    depends on the free set only)."""
     n = len(x)
     if working_set is None:
         return [0] * n
@@ -242,10 +247,22 @@ def _start_status(working_set: Sequence[int] | None, x: list[float], lo: list[fl
         rows = a.shape[0]
         for i in reversed(range(n)):
             free = [j for j in range(n) if status[j] == 0]
-            if len(free) >= rows and _full_row_rank(a[:, free]):
+            if len(free) >= rows and _cached_rank(a, free, rank_cache):
                 break
             status[i] = 0
     return status
+
+
+def _cached_rank(a: FloatArray, free: list[int],
+                 cache: dict[tuple[int, ...], bool] | None) -> bool:
+    """:func:`_full_row_rank` of ``a[:, free]``, remembered in ``cache`` (if given)."""
+    if cache is None:
+        return _full_row_rank(a[:, free])
+    key = tuple(free)
+    known = cache.get(key)
+    if known is None:
+        known = cache[key] = _full_row_rank(a[:, free])
+    return known
 
 
 def _full_row_rank(a: FloatArray) -> bool:

@@ -4,7 +4,7 @@ import numpy as np
 from numpy.testing import assert_allclose
 from scipy.optimize import lsq_linear, minimize
 
-from auv_thrusters.box_qp import solve_box_qp
+from auv_thrusters.box_qp import FreeSetSolver, box_qp, solve_box_qp
 
 
 def test_box_qp_matches_bounded_least_squares():
@@ -40,3 +40,27 @@ def test_box_qp_keeps_equality_and_is_optimal():
         assert np.all(x >= lo - 1e-12) and np.all(x <= hi + 1e-12)
         ref = slsqp_with_equality(a, y, eq, x0, lo, hi)
         assert np.sum((a @ x - y) ** 2) <= np.sum((a @ ref - y) ** 2) + 1e-7
+
+
+def test_remembered_ranks_change_no_bit_of_a_solution():
+    """A solver that remembers the rank of each free set's equality rows gives the floats,
+    iterations and working sets of one that checks the rank every time (the solver of
+    old), on random QPs solved again and again from warm starts."""
+    rng = np.random.default_rng(11)
+    for _ in range(40):
+        n, k = int(rng.integers(4, 9)), int(rng.integers(1, 4))
+        m = rng.standard_normal((n + 2, n))
+        hessian = m.T @ m + 1e-3 * np.eye(n)
+        basis = np.linalg.qr(rng.standard_normal((n, k)))[0].T
+        remembered, checked = FreeSetSolver(hessian, basis), FreeSetSolver(hessian, basis)
+        checked.rank_cache = None
+        lo, hi = -rng.uniform(0.1, 2.0, n), rng.uniform(0.1, 2.0, n)
+        status = None
+        x0 = np.zeros(n)
+        for _ in range(25):
+            g = rng.standard_normal(n) * rng.uniform(0.1, 20.0)
+            a = box_qp(remembered, g, lo, hi, x0, status, None)
+            b = box_qp(checked, g, lo, hi, x0, status, None)
+            assert np.array_equal(a[0], b[0]) and a[1:] == b[1:]
+            x0, status = a[0], a[2]
+        assert remembered.rank_cache
