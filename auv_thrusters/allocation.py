@@ -84,7 +84,7 @@ def _vector(values: ArrayLike | None, size: int, what: str, *, positive: bool) -
         raise AllocationError(f"{what} is not numeric: {values!r}") from exc
     if arr.shape != (size,):
         raise AllocationError(f"{what} needs {size} values, got {arr.shape[0]}")
-    if not np.all(np.isfinite(arr)) or (positive and np.any(arr <= 0.0)):
+    if not np.isfinite(arr).all() or (positive and (arr <= 0.0).any()):
         kind = "finite and positive" if positive else "finite"
         raise AllocationError(f"{what} must be {kind}, got {arr.tolist()}")
     return arr
@@ -234,16 +234,18 @@ class Allocator:
             prev = self._previous[active]
             lo = np.maximum(lo, prev - self.rate_limit * dt)
             hi = np.minimum(hi, prev + self.rate_limit * dt)
-        tolerance = _EXACT_TOLERANCE * (1.0 + float(np.max(np.abs(request))))
+        # (array methods rather than numpy's functions: the same reductions, less overhead
+        # on a hot path; a saturating run calls this every step)
+        tolerance = _EXACT_TOLERANCE * (1.0 + float(abs(request).max()))
         u = self._pinv @ request
-        inside = bool(np.all(u >= lo) and np.all(u <= hi))
-        exact = float(np.max(np.abs(self._b @ u - request))) <= tolerance
+        inside = bool((u >= lo).all() and (u <= hi).all())
+        exact = float(abs(self._b @ u - request).max()) <= tolerance
         iterations = 0
         bounded = not (inside and exact)
         if bounded:
             u, first, status = self._start(request, lo, hi, tolerance)
             for rows, solver, b_r_t in self._stages[first:]:
-                if float(np.max(np.abs(b_r_t.T @ u - request[rows]))) <= tolerance:
+                if float(abs(b_r_t.T @ u - request[rows]).max()) <= tolerance:
                     continue  # this level is already met: nothing to improve
                 u, its, status = box_qp(solver, b_r_t @ request[rows], lo, hi, u, status,
                                          None)
@@ -254,7 +256,7 @@ class Allocator:
         error = achieved - request
         if self.rate_limit is not None:
             self._previous = thrusts.copy()
-        saturated = bounded and float(np.max(np.abs(error))) > tolerance
+        saturated = bounded and float(abs(error).max()) > tolerance
         return Allocation(thrusts, achieved, error, bounded, saturated, iterations)
 
     def _start(self, request: FloatArray, lo: FloatArray, hi: FloatArray, tolerance: float
@@ -271,8 +273,8 @@ class Allocator:
         for k in reversed(range(len(self._prefixes))):
             rows, b_p, pinv = self._prefixes[k]
             u = pinv @ request[rows]
-            if (np.all(u >= lo) and np.all(u <= hi)
-                    and float(np.max(np.abs(b_p @ u - request[rows]))) <= tolerance):
+            if ((u >= lo).all() and (u <= hi).all()
+                    and float(abs(b_p @ u - request[rows]).max()) <= tolerance):
                 return u, k + 1, None
         x = np.clip(u, lo, hi)
         status = [-1 if x[i] <= lo[i] else (1 if x[i] >= hi[i] else 0) for i in range(x.size)]
