@@ -6,23 +6,34 @@ navigation metrics of a lawnmower survey (no position fix) and the Monte-Carlo
 NEES with its 95 % chi-square interval (Bar-Shalom et al. 2001, section 5.4.2),
 and the survey tracking RMS on ground truth and through the EKF. Figures only:
 nothing is asserted.
+
+With current states each seed's water track sees its own realisation of the
+filter's current model (:func:`~auv_control.navigation.random_walk_current`, a
+random walk of ``current_random_walk`` from still water): a NEES test checks the
+filter against its own process model, and a constant current is not a
+realisation of a random walk (in still water the current states are
+under-confident, docs/navigation.md). ``--still-water`` keeps the current at zero.
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
+from typing import Any
 
 import numpy as np
-from scipy.stats import chi2
 
 from auv_control.ekf import ErrorStateEkf
+from auv_control.nav_metrics import monte_carlo_nees
 from auv_control.navigation import (
     METRIC_KEYS,
     NavigationPipeline,
     SurveyPlan,
+    SurveyRun,
     navigation_metrics,
+    random_walk_current,
     replay_navigation,
     simulate_survey,
 )
@@ -63,6 +74,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="IMU rate and plant step rate, Hz")
     parser.add_argument("--calls", type=_positive_int, default=3000,
                         help="samples for the per-call timing")
+    parser.add_argument("--still-water", action="store_true",
+                        help="no current in any run (default: each seed's random-walk current)")
 
 
 def time_calls(vehicle_name: str, calls: int) -> dict[str, float]:
@@ -98,31 +111,72 @@ def _figure(value: float | None) -> str:
     return f"{'-':>24}" if value is None else f"{value:24.4f}"
 
 
-def survey_figures(vehicle_name: str, seeds: int, duration: float, imu_rate: float) -> None:
-    """Print the survey metrics per seed and the Monte-Carlo NEES."""
+@dataclasses.dataclass
+class MonteCarlo:
+    """The runs of :func:`monte_carlo`: per-seed metrics and the Monte-Carlo NEES."""
+
+    truth: SurveyRun  #: the lawnmower flown on ground truth (still water)
+    metrics: list[dict[str, Any]]  #: :func:`navigation_metrics` of each seed
+    wall_s: list[float]  #: replay wall time of each seed
+    nees_runs: np.ndarray  #: (seeds, epochs) NEES of each run
+    dof: int  #: NEES degrees of freedom (9, or 11 with the current states)
+
+    def summary(self) -> dict[str, float]:
+        """:func:`monte_carlo_nees` of the runs (95 % interval)."""
+        return monte_carlo_nees(self.nees_runs, self.dof)
+
+
+def seed_run(truth: SurveyRun, nav: NavigationPipeline, seed: int,
+             still_water: bool = False) -> SurveyRun:
+    """``truth`` with the current this seed's water track sees (module docstring)."""
+    if still_water or not nav.ekf.layout.current:
+        return truth
+    density = nav.ekf.params.current_random_walk
+    return dataclasses.replace(truth, current=random_walk_current(truth.t, density, seed))
+
+
+def monte_carlo(vehicle_name: str, seeds: int, duration: float, imu_rate: float, *,
+                still_water: bool = False, plan: SurveyPlan | None = None,
+                progress: Callable[[str], None] | None = None) -> MonteCarlo:
+    """The lawnmower on ground truth, then the EKF replayed on it for ``seeds`` seeds."""
     vehicle = load_vehicle(vehicle_name)
-    dt = 1.0 / imu_rate
-    start = time.perf_counter()
-    truth = simulate_survey(vehicle, SurveyPlan(), duration=duration, dt=dt)
-    print(f"truth: {duration:.0f} s lawnmower at {SurveyPlan().speed} m/s, "
-          f"{len(truth.t)} steps in {time.perf_counter() - start:.1f} s")
-    keys = METRIC_KEYS
-    print("seed  " + "  ".join(f"{k.removeprefix('nav_'):>24}" for k in keys) + "  wall_s")
-    all_nees = []
+    plan = plan or SurveyPlan()
+    truth = simulate_survey(vehicle, plan, duration=duration, dt=1.0 / imu_rate)
+    metrics, walls, runs, dof = [], [], [], 9
     for seed in range(seeds):
         nav = NavigationPipeline(vehicle, seed=seed, rates={"imu": imu_rate})
+        run = seed_run(truth, nav, seed, still_water)
         start = time.perf_counter()
-        x_est, nees, _ = replay_navigation(truth, nav)
-        wall = time.perf_counter() - start
-        metrics = navigation_metrics(truth.t, truth.x_true, x_est, nees)
-        all_nees.append(nees)
+        x_est, nees, _ = replay_navigation(run, nav)
+        walls.append(time.perf_counter() - start)
+        metrics.append(navigation_metrics(run.t, run.x_true, x_est, nees))
+        runs.append(nees)
+        dof = nav.nees_dof
+        if progress is not None:
+            progress(f"seed {seed}: NEES mean {metrics[-1]['nav_nees_mean']:.2f}")
+    return MonteCarlo(truth, metrics, walls, np.array(runs), dof)
+
+
+def survey_figures(vehicle_name: str, seeds: int, duration: float, imu_rate: float,
+                   still_water: bool = False) -> None:
+    """Print the survey metrics per seed and the Monte-Carlo NEES."""
+    start = time.perf_counter()
+    mc = monte_carlo(vehicle_name, seeds, duration, imu_rate, still_water=still_water)
+    truth = mc.truth
+    print(f"{duration:.0f} s lawnmower at {SurveyPlan().speed} m/s, {len(truth.t)} steps, "
+          f"{seeds} seed(s) in {time.perf_counter() - start:.1f} s; current: "
+          f"{'none' if still_water else 'a random walk per seed (the filter model)'}")
+    keys = METRIC_KEYS
+    print("seed  " + "  ".join(f"{k.removeprefix('nav_'):>24}" for k in keys) + "  wall_s")
+    for seed, (metrics, wall) in enumerate(zip(mc.metrics, mc.wall_s, strict=True)):
         print(f"{seed:4d}  " + "  ".join(_figure(metrics[k]) for k in keys) + f"  {wall:6.1f}")
-    mc = np.mean(np.array(all_nees), axis=0)  # average over runs at each epoch
-    dof = nav.nees_dof  # position, velocity, attitude (and the current states)
-    lo, hi = chi2.ppf([0.025, 0.975], dof * seeds) / seeds
-    inside = float(np.mean((mc >= lo) & (mc <= hi)))
-    print(f"Monte-Carlo NEES over {seeds} run(s): mean {np.mean(mc):.2f} (dof {dof}), "
-          f"95 % interval [{lo:.2f}, {hi:.2f}], epochs inside {100 * inside:.1f} %")
+    s = mc.summary()
+    print(f"Monte-Carlo NEES over {seeds} run(s): mean {s['mean']:.2f} (dof {mc.dof}), "
+          f"95 % interval [{s['lower']:.2f}, {s['upper']:.2f}], epochs inside "
+          f"{100 * s['inside']:.1f} % (above {100 * s['above']:.1f} %, below "
+          f"{100 * s['below']:.1f} %)")
+    vehicle = load_vehicle(vehicle_name)
+    dt = 1.0 / imu_rate
     short = min(duration, 200.0)
     nav = NavigationPipeline(vehicle, seed=0, rates={"imu": imu_rate})
     loop = simulate_survey(vehicle, SurveyPlan(), duration=short, dt=dt, navigation=nav)
@@ -140,7 +194,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parser.parse_args(argv)
     for name, micros in time_calls(args.vehicle, args.calls).items():
         print(f"{name:>22}: {micros:8.1f} us per call")
-    survey_figures(args.vehicle, args.seeds, args.duration, args.imu_rate)
+    survey_figures(args.vehicle, args.seeds, args.duration, args.imu_rate,
+                   args.still_water)
     return 0
 
 

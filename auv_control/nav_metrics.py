@@ -6,6 +6,7 @@ import math
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
+from scipy.special import chdtri
 
 from auv_dynamics import quaternion as quat
 from auv_dynamics.model import POSITION, QUATERNION, STATE_SIZE
@@ -119,5 +120,32 @@ def _current_rms(t: FloatArray, window: NDArray[np.bool_], current_true: ArrayLi
     return float(np.sqrt(np.mean(values ** 2)))
 
 
+def monte_carlo_nees(nees_runs: ArrayLike, dof: int,
+                     probability: float = 0.95) -> dict[str, float]:
+    """Monte-Carlo NEES of ``M`` runs and its two-sided chi-square interval.
+
+    ``nees_runs`` (M, N): the NEES of each run at each epoch. The average over
+    the runs at one epoch of a consistent filter is ``chi2(M dof) / M``, so it lies
+    in ``[chi2_ppf((1 - p) / 2, M dof), chi2_ppf((1 + p) / 2, M dof)] / M`` at a
+    fraction ``p`` of the epochs (Bar-Shalom, Li & Kirubarajan 2001, section 5.4.2).
+    Returns ``mean`` (of the averaged NEES over the epochs), ``lower``, ``upper``
+    and the fractions of the epochs ``inside``, ``above`` and ``below``.
+    """
+    runs = np.asarray(nees_runs, dtype=float)
+    if runs.ndim != 2 or runs.shape[0] < 1 or runs.shape[1] < 1:
+        raise ValueError(f"nees_runs must be (runs, epochs), got shape {runs.shape}")
+    if not 0.0 < probability < 1.0 or dof < 1:
+        raise ValueError(f"need 0 < probability < 1 and dof >= 1, got {probability}, {dof}")
+    m = runs.shape[0]
+    average = runs.mean(axis=0)
+    tail = 0.5 * (1.0 - probability)
+    # chdtri(k, q) is the chi-square quantile of upper tail q
+    lower = float(chdtri(m * dof, 1.0 - tail)) / m
+    upper = float(chdtri(m * dof, tail)) / m
+    return {"mean": float(np.mean(average)), "lower": lower, "upper": upper,
+            "inside": float(np.mean((average >= lower) & (average <= upper))),
+            "above": float(np.mean(average > upper)), "below": float(np.mean(average < lower))}
+
+
 __all__ = ["DEPTH", "METRIC_KEYS", "NORTH_EAST", "attitude_error_deg", "current_errors",
-           "heading_errors_deg", "headings", "navigation_metrics"]
+           "heading_errors_deg", "headings", "monte_carlo_nees", "navigation_metrics"]

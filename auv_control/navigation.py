@@ -114,10 +114,12 @@ class NavigationPipeline:
         self.record(x_true, current_ned)
         return self.ekf.state()
 
-    def record(self, x_true: ArrayLike, current_ned: ArrayLike | None = None) -> None:
-        """Append the NEES against the truth and the current estimate (after a fuse)."""
+    def record(self, x_true: ArrayLike, current_ned: ArrayLike | None = None, *,
+               nees: bool = True) -> None:
+        """Append the NEES against the truth (NaN with ``nees=False``, which saves a
+        quarter of a replay's time) and the current estimate (after a fuse)."""
         truth = np.zeros(3) if current_ned is None else current_ned
-        self.nees_history.append(self.ekf.nees(x_true, current_ned=truth))
+        self.nees_history.append(self.ekf.nees(x_true, current_ned=truth) if nees else math.nan)
         estimate = self.ekf.current_estimate()
         self.current_history.append(np.full(3, np.nan) if estimate is None else estimate[0])
 
@@ -324,16 +326,36 @@ def simulate_survey(vehicle: Vehicle, plan: SurveyPlan | None = None, *, duratio
     return SurveyRun(t_out, xs, accel, xn, nees, cov, cross, depth_err, currents)
 
 
+def random_walk_current(t: ArrayLike, density: float, seed: int) -> FloatArray:
+    """(N, 3) NED current: a horizontal random walk from zero sampled at the times ``t``.
+
+    ``c(t_k) = c(t_{k-1}) + density sqrt(t_k - t_{k-1}) N(0, I_2)``, down zero: a
+    realisation of the EKF's process model of the current states
+    (``current_random_walk``, m/s/sqrt(s)), so a Monte-Carlo NEES of the current
+    states tests the filter against its own model (a constant current is not one).
+    """
+    times = np.asarray(t, dtype=float).reshape(-1)
+    steps = np.diff(times)
+    if np.any(steps < 0.0) or not (math.isfinite(density) and density >= 0.0):
+        raise ValueError("random_walk_current needs increasing times and a density >= 0")
+    rng = np.random.default_rng(np.random.SeedSequence([seed, 13]))
+    out = np.zeros((len(times), 3))
+    increments = rng.standard_normal((len(steps), 2)) * (density * np.sqrt(steps))[:, None]
+    out[1:, :2] = np.cumsum(increments, axis=0)
+    return out
+
+
 def replay_navigation(run: SurveyRun, navigation: NavigationPipeline, *,
                       until: float | None = None,
-                      edit: Callable[[float, list[Measurement]], list[Measurement]] | None = None
-                      ) -> tuple[FloatArray, FloatArray, FloatArray]:
+                      edit: Callable[[float, list[Measurement]], list[Measurement]] | None = None,
+                      record_nees: bool = True) -> tuple[FloatArray, FloatArray, FloatArray]:
     """Run ``navigation`` open loop on a recorded truth; returns ``(x_est, nees, cov_diag)``.
 
     ``edit(t, measurements)`` may drop or alter the measurements of each step
     (sensor dropouts, injected outliers) before they reach the filter. The
     recorded current (if any) reaches the water track; the current estimates are
-    in ``navigation.current_history``.
+    in ``navigation.current_history``. ``record_nees=False`` skips the NEES after the
+    first step (NaN), for runs scored on their errors only.
     """
     n = len(run.t) if until is None else int(np.searchsorted(run.t, until, side="right"))
     x_est, nees = np.empty((n, STATE_SIZE)), np.empty(n)
@@ -347,7 +369,7 @@ def replay_navigation(run: SurveyRun, navigation: NavigationPipeline, *,
         else:
             measurements = navigation.sensors.measure(t, x, run.nu_dot[k], current_ned=current)
             navigation.fuse(edit(t, measurements) if edit is not None else measurements)
-            navigation.record(x, current)
+            navigation.record(x, current, nees=record_nees)
         x_est[k], nees[k] = ekf.state(), navigation.nees_history[-1]
         cov[k] = np.diag(ekf.covariance())
     return x_est, nees, cov

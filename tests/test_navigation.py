@@ -259,3 +259,17 @@ def test_nftsmc_sphere_through_the_ekf():
     assert nav_rms < 0.05
     assert true_rms <= gt_rms + 2.0 * nav_rms
     assert seen_rms <= 10.0 * max(gt_rms, 1e-3)
+
+
+def test_random_walk_current_has_the_filter_model_spread():
+    from auv_control.navigation import random_walk_current
+
+    t = np.arange(0.0, 100.0 + 1e-9, 0.5)
+    density = 0.005
+    runs = np.array([random_walk_current(t, density, seed) for seed in range(400)])
+    assert np.all(runs[:, 0] == 0.0) and np.all(runs[:, :, 2] == 0.0)  # from still water
+    # the variance of a random walk grows as density^2 t (within 20 %: 3 standard errors of 400)
+    np.testing.assert_allclose(np.var(runs[:, -1, :2], axis=0), density ** 2 * t[-1], rtol=0.2)
+    np.testing.assert_array_equal(runs[7], random_walk_current(t, density, 7))
+    with pytest.raises(ValueError):
+        random_walk_current(t[::-1], density, 0)
