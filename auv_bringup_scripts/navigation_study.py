@@ -93,9 +93,10 @@ def _without_compass(_t: float, measurements: list[Measurement]) -> list[Measure
     return [m for m in measurements if not isinstance(m, MagnetometerMeasurement)]
 
 
-def lawnmower_row(label: str, truth: SurveyRun, x_est: FloatArray, nees: FloatArray,
+def lawnmower_row(label: str, truth: SurveyRun, x_est: FloatArray, nees: FloatArray | None,
                   nees_dof: int) -> dict[str, Any]:
-    """One lawnmower row: heading RMS, drift as % of the distance travelled, NEES."""
+    """One lawnmower row: heading RMS, drift as % of the distance travelled, NEES (None
+    without ``nees``)."""
     m = navigation_metrics(truth.t, truth.x_true, x_est, nees)
     distance = float(np.sum(np.linalg.norm(np.diff(truth.x_true[:, NORTH_EAST], axis=0),
                                            axis=1)))
@@ -109,10 +110,12 @@ def lawnmower_row(label: str, truth: SurveyRun, x_est: FloatArray, nees: FloatAr
 
 
 def run_lawnmower(*, duration: float = LAWNMOWER_DURATION, seed: int = SEED,
-                  variants: Mapping[str, bool] = VARIANTS, progress: Progress | None = None
+                  variants: Mapping[str, bool] = VARIANTS, progress: Progress | None = None,
+                  nees: bool = True
                   ) -> tuple[SurveyRun, dict[str, FloatArray], list[dict[str, Any]], float]:
     """The survey on ground truth and the EKF replayed on it per variant; (truth, estimates,
-    rows, wall seconds)."""
+    rows, wall seconds). ``nees=False`` leaves the NEES out (a quarter of a replay's time;
+    the heading and drift figures are the same)."""
     vehicle = load_vehicle(VEHICLE)
     start = time.perf_counter()
     truth = simulate_survey(vehicle, PLAN, duration=duration, dt=DT)
@@ -121,10 +124,11 @@ def run_lawnmower(*, duration: float = LAWNMOWER_DURATION, seed: int = SEED,
         if progress is not None:
             progress(f"lawnmower {duration:g} s, {label}")
         nav = NavigationPipeline(vehicle, seed=seed)
-        x_est, nees, _ = replay_navigation(truth, nav,
-                                           edit=None if compass else _without_compass)
+        x_est, nees_values, _ = replay_navigation(
+            truth, nav, edit=None if compass else _without_compass, record_nees=nees)
         estimates[label] = x_est
-        rows.append(lawnmower_row(label, truth, x_est, nees, nav.nees_dof))
+        rows.append(lawnmower_row(label, truth, x_est, nees_values if nees else None,
+                                  nav.nees_dof))
     return truth, estimates, rows, time.perf_counter() - start
 
 

@@ -78,10 +78,25 @@ def test_figures_and_the_results_section(study, tmp_path) -> None:
     assert text.count("**met**") + text.count("**not met**") == 3
 
 
+@pytest.mark.slow
 def test_the_current_estimate_meets_its_target_in_the_whole_turning_current() -> None:
     """The issue's target on the study's full run: 0.5 m/s turning 90 deg over 10 minutes,
-    the estimate's error below 0.05 m/s RMS after its first minute (about a minute of wall)."""
+    the estimate's error below 0.05 m/s RMS after its first minute (1 to 4 minutes of wall,
+    by load)."""
     full = ns.run_study(lawnmower_duration=1.0, current_duration=ns.CURRENT_DURATION)
     row = full.current_rows[0]
     assert row["duration_s"] == pytest.approx(ns.CURRENT_DURATION)
     assert row["current_rms_mps"] < ns.CURRENT_TARGET_MPS, row
+
+
+@pytest.mark.slow
+def test_an_hour_without_fixes_meets_the_heading_and_drift_targets() -> None:
+    """The study's hour (truth at the IMU's 100 Hz, one replay with the compass)."""
+    truth, _, rows, _ = ns.run_lawnmower(variants={"with compass": True}, nees=False)
+    row = rows[0]
+    assert truth.t[-1] == pytest.approx(ns.LAWNMOWER_DURATION)
+    assert row["distance_m"] > 0.9 * ns.PLAN.speed * ns.LAWNMOWER_DURATION  # about 2.7 km
+    assert row["heading_rms_deg"] < ns.HEADING_TARGET_DEG, row
+    assert row["drift_pct_distance"] < ns.DRIFT_TARGET_PCT, row
+    assert row["nees_mean"] is None  # left out of the replay
+
