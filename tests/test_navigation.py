@@ -273,3 +273,12 @@ def test_random_walk_current_has_the_filter_model_spread():
     np.testing.assert_array_equal(runs[7], random_walk_current(t, density, 7))
     with pytest.raises(ValueError):
         random_walk_current(t[::-1], density, 0)
+
+
+def test_replay_without_the_nees_gives_the_same_estimates(vehicle, truth):
+    full = replay_navigation(truth, NavigationPipeline(vehicle, seed=2, rates=RATES), until=5.0)
+    lean = replay_navigation(truth, NavigationPipeline(vehicle, seed=2, rates=RATES), until=5.0,
+                             record_nees=False)
+    np.testing.assert_array_equal(lean[0], full[0])  # the filter is the same
+    np.testing.assert_array_equal(lean[2], full[2])
+    assert np.isfinite(lean[1][0]) and np.all(np.isnan(lean[1][1:]))
