@@ -27,8 +27,11 @@ def test_monte_carlo_nees_with_the_current_states_is_consistent():
     assert mc.nees_runs.shape == (SEEDS, round(DURATION * IMU_RATE) + 1)
     s = mc.summary()
     assert s["lower"] <= s["mean"] <= s["upper"], s
-    # a consistent filter's average is inside at about 95 % of the (correlated) epochs
+    # a consistent filter's average is inside at about 95 % of the (correlated) epochs,
+    # with about 2.5 % in each tail (in still water: 7.3 % below, the current states
+    # under-confident; docs/navigation.md)
     assert s["inside"] >= 0.90, s
+    assert s["above"] <= 0.05 and s["below"] <= 0.05, s
 
 
 def test_each_seed_sees_its_own_current_and_still_water_keeps_none():
