@@ -27,6 +27,27 @@ def test_headings_are_the_yaw_and_their_errors_wrap():
     assert heading_errors_deg(true, est)[0] == pytest.approx(-2.0)
 
 
+def test_monte_carlo_nees_interval_and_fractions():
+    from scipy.stats import chi2
+
+    from auv_control.nav_metrics import monte_carlo_nees
+
+    runs, dof = 20, 11
+    lo, hi = chi2.ppf([0.025, 0.975], runs * dof) / runs  # a second computation
+    at_dof = monte_carlo_nees(np.full((runs, 4), float(dof)), dof)
+    assert at_dof["lower"] == pytest.approx(lo) and at_dof["upper"] == pytest.approx(hi)
+    assert at_dof["mean"] == pytest.approx(dof) and at_dof["inside"] == 1.0
+    mixed = np.full((runs, 4), float(dof))
+    mixed[:, 0], mixed[:, 1] = 0.5 * lo, 2.0 * hi  # one epoch below, one above
+    m = monte_carlo_nees(mixed, dof)
+    assert (m["inside"], m["above"], m["below"]) == (0.5, 0.25, 0.25)
+    # exact chi-square draws (a consistent filter): inside at about 95 % of the epochs
+    draws = np.random.default_rng(0).chisquare(dof, (runs, 4000))
+    assert monte_carlo_nees(draws, dof)["inside"] == pytest.approx(0.95, abs=0.015)
+    with pytest.raises(ValueError):
+        monte_carlo_nees(np.ones(5), dof)
+
+
 def test_heading_and_current_rms_over_the_window():
     t = np.arange(4.0)
     xt = np.array([make_state(position=(k, 0.0, 5.0)) for k in range(4)])
@@ -57,23 +78,3 @@ def test_no_current_estimate_is_none_and_a_partial_one_is_refused():
     with pytest.raises(ValueError, match="current_true and current_est"):
         navigation_metrics(t, xt, xt, current_true=np.zeros((2, 3)), current_est=np.zeros((2, 3)))
 
-
-def test_monte_carlo_nees_interval_and_fractions():
-    from scipy.stats import chi2
-
-    from auv_control.nav_metrics import monte_carlo_nees
-
-    runs, dof = 20, 11
-    lo, hi = chi2.ppf([0.025, 0.975], runs * dof) / runs  # a second computation
-    at_dof = monte_carlo_nees(np.full((runs, 4), float(dof)), dof)
-    assert at_dof["lower"] == pytest.approx(lo) and at_dof["upper"] == pytest.approx(hi)
-    assert at_dof["mean"] == pytest.approx(dof) and at_dof["inside"] == 1.0
-    mixed = np.full((runs, 4), float(dof))
-    mixed[:, 0], mixed[:, 1] = 0.5 * lo, 2.0 * hi  # one epoch below, one above
-    m = monte_carlo_nees(mixed, dof)
-    assert (m["inside"], m["above"], m["below"]) == (0.5, 0.25, 0.25)
-    # exact chi-square draws (a consistent filter): inside at about 95 % of the epochs
-    draws = np.random.default_rng(0).chisquare(dof, (runs, 4000))
-    assert monte_carlo_nees(draws, dof)["inside"] == pytest.approx(0.95, abs=0.015)
-    with pytest.raises(ValueError):
-        monte_carlo_nees(np.ones(5), dof)
