@@ -77,4 +77,3 @@ def test_no_current_estimate_is_none_and_a_partial_one_is_refused():
         navigation_metrics(t, xt, xt, current_true=np.zeros((3, 3)), current_est=nan)
     with pytest.raises(ValueError, match="current_true and current_est"):
         navigation_metrics(t, xt, xt, current_true=np.zeros((2, 3)), current_est=np.zeros((2, 3)))
-
