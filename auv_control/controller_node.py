@@ -188,7 +188,7 @@ class ControllerNode(Node):
         self.last_odometry_ns: int | None = None  # node clock at the last odometry
         self._last_tracked: tuple[np.ndarray, ReferenceSample] | None = None
         self.counts = {"odometry": 0, "wrench": 0, "rejected": 0, "plans": 0, "stale": 0,
-                       "achieved_late": 0, "current_estimates": 0}
+                       "held": 0, "achieved_late": 0, "current_estimates": 0}
         self.last_problem = ""
         self.diag = Diagnostics(self)
         self.pub_wrench = self.create_publisher(WrenchStamped, "wrench/command", COMMAND_QOS)
@@ -306,6 +306,7 @@ class ControllerNode(Node):
         if self._pending is not None:  # a newer odometry: answer the held one as it is
             self._answer(*self._pending, late=True)
         if not self._inputs_ready(stamp_ns):
+            self.counts["held"] += 1
             self._pending = (stamp_ns, odometry)
             self._achieved_timer.reset()
             return
