@@ -110,7 +110,8 @@ def test_joint_state_sequences_align_like_rclpy(count: int, frame: str) -> None:
 
 @pytest.mark.parametrize("count", [0, 1, 3, 8])
 @pytest.mark.parametrize("frame", ["", "x", "base_link"])
-def test_the_efforts_template_writes_what_rclpy_reads_and_the_writer_writes(count: int, frame: str) -> None:
+def test_the_efforts_template_writes_what_rclpy_reads_and_the_writer_writes(
+        count: int, frame: str) -> None:
     rng = random.Random(10 + count)
     template = None
     for stamp in (0, 1, 999_999_999, 3_000_000_007, 1_797_318_951_109_248_346):

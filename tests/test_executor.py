@@ -6,12 +6,14 @@ import time
 
 import pytest
 import rclpy
+from rclpy.event_handler import SubscriptionEventCallbacks
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
+from rclpy.qos import QoSProfile, ReliabilityPolicy
 from std_msgs.msg import Float64
 from std_srvs.srv import Trigger
 
-from auv_dynamics.ros.executor import LeanExecutor
+from auv_dynamics.ros.executor import EVENT_PERIOD_S, LeanExecutor
 
 
 @pytest.fixture
@@ -57,6 +59,26 @@ def test_subscription_timer_and_service_run(context) -> None:
     assert received == [0.0, 1.0, 2.0, 3.0, 4.0]
     assert future.result().success
     assert _spin_until(executor, lambda: len(ticks) >= 3)
+    executor.shutdown()
+    node.destroy_node()
+
+
+def test_a_qos_event_is_served_within_the_event_period_by_spin_alone(context) -> None:
+    node, executor = _node_and_executor(context, "lean_events")
+    events: list[float] = []
+    reliable = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
+    best_effort = QoSProfile(depth=10, reliability=ReliabilityPolicy.BEST_EFFORT)
+    node.create_subscription(
+        Float64, "mismatch", lambda m: None, reliable,
+        event_callbacks=SubscriptionEventCallbacks(
+            incompatible_qos=lambda event: events.append(time.monotonic())))
+    node.create_publisher(Float64, "mismatch", best_effort)  # offers less than asked
+    created = time.monotonic()
+    # nothing else is ready: the wait itself must end in time for the events' turn
+    while not events and time.monotonic() - created < 5.0:
+        executor.spin_once(timeout_sec=10.0)  # a wait cut short for the events, not 10 s
+    assert events, "the incompatible-QoS event never reached its callback"
+    assert events[0] - created < 2.0 + EVENT_PERIOD_S
     executor.shutdown()
     node.destroy_node()
 

@@ -7,8 +7,10 @@ from rosgraph import wait_until
 
 from auv_bringup_scripts.plant.startup import unrecorded
 from auv_dynamics.ros.matching import (
+    FAST_PERIOD_S,
     MATCHING_TOPIC,
     PUBLISHER,
+    SLOW_PERIOD_S,
     SUBSCRIPTION,
     Endpoint,
     MatchCollector,
@@ -120,6 +122,39 @@ def test_a_live_reporter_tells_when_its_endpoints_have_matched(ros_node) -> None
         # the collector's node reports nothing itself; its own endpoints are listed
         assert {e.topic for e in node_endpoints(ros_node)} >= {"/t/out", "/t/in"}
         assert MATCHING_TOPIC not in {e.topic for e in node_endpoints(other)}
+    finally:
+        executor.shutdown()
+        other.destroy_node()
+        context.try_shutdown()
+
+
+def test_a_reporter_slows_down_once_the_simulated_clock_runs(ros_node) -> None:
+    """Past the handshake (the plant steps, /clock runs) fast polling buys nothing."""
+    import rclpy
+    from rclpy.node import Node
+    from rclpy.parameter import Parameter
+    from rosgraph_msgs.msg import Clock
+
+    context = rclpy.Context()
+    rclpy.init(context=context)
+    other = Node("sim_reporting", namespace="/t", context=context,
+                 parameter_overrides=[Parameter("use_sim_time", value=True)])
+    executor = rclpy.executors.SingleThreadedExecutor(context=context)
+    executor.add_node(other)
+    try:
+        reporter = MatchReporter(other)
+        reporter.check()
+        assert reporter.period_s == FAST_PERIOD_S  # no clock yet: the handshake may run
+        clock = ros_node.create_publisher(Clock, "/clock", 10)
+
+        def spin() -> None:
+            clock.publish(Clock(clock=rclpy.time.Time(seconds=5).to_msg()))
+            executor.spin_once(timeout_sec=0.02)
+            ros_node.spin()
+
+        wait_until(lambda: other.get_clock().now().nanoseconds > 0, 30, spin, "the sim clock")
+        reporter.check()
+        assert reporter.period_s == SLOW_PERIOD_S
     finally:
         executor.shutdown()
         other.destroy_node()

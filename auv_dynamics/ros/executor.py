@@ -13,11 +13,21 @@ subscriptions, guard conditions, clients, services, then QoS-event waitables.
 It serves plain (synchronous) callbacks, which is what the nodes of this
 stack have; a callback that returns a coroutine is refused with an error
 rather than silently dropped.
+
+The waitables of these nodes are rclpy's QoS-event handlers (each publisher and
+subscription has its incompatible-QoS and incompatible-type handlers, which log
+a warning), two or more per endpoint: re-adding and checking every one of them
+on every wake-up is most of the executor's own cost in a lockstep step. They
+join the wait every :data:`EVENT_PERIOD_S` of steady time instead (a wait
+without them is cut short so that it happens even when nothing else comes): an
+event is kept by the middleware until it is taken, so a QoS warning comes at
+most that late, and every other entity is served on each wake-up as before.
 """
 
 from __future__ import annotations
 
 import inspect
+import time
 from typing import Any
 
 from rclpy.exceptions import InvalidHandle
@@ -25,6 +35,9 @@ from rclpy.executors import Executor, ExternalShutdownException, ShutdownExcepti
 from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.subscription import Subscription
 from rclpy.utilities import timeout_sec_to_nsec
+
+#: How often the QoS-event waitables join the wait, s of steady time.
+EVENT_PERIOD_S = 0.2
 
 
 class LeanExecutor(Executor):
@@ -40,6 +53,8 @@ class LeanExecutor(Executor):
         self._services: list[Any] = []
         self._guards: list[Any] = []
         self._waitables: list[Any] = []
+        self._events_due = 0.0  # time.monotonic() at which the waitables join the wait
+        self._with_events = False  # whether they are in the current wait
 
     # ------------------------------------------------------------ entity lists
     def wake(self) -> None:
@@ -91,8 +106,12 @@ class LeanExecutor(Executor):
             wait_set.add_timer(tmr.handle)
         for gc in self._guards:
             wait_set.add_guard_condition(gc.handle)
-        for waitable in self._waitables:
-            waitable.add_to_wait_set(wait_set)
+        now = time.monotonic()
+        self._with_events = now >= self._events_due
+        if self._with_events:
+            self._events_due = now + EVENT_PERIOD_S
+            for waitable in self._waitables:
+                waitable.add_to_wait_set(wait_set)
 
     # ------------------------------------------------------------ spinning
     def spin_once(self, timeout_sec: float | None = None) -> bool:
@@ -116,6 +135,9 @@ class LeanExecutor(Executor):
         else:
             return False
         wait_set = self._wait_set
+        if not self._with_events and self._waitables:  # wake in time for their next turn
+            due = max(self._events_due - time.monotonic(), 0.0)
+            timeout_sec = due if timeout_sec is None or timeout_sec < 0 else min(timeout_sec, due)
         wait_set.wait(timeout_sec_to_nsec(timeout_sec))
         if self._is_shutdown:
             raise ShutdownException()
@@ -124,7 +146,8 @@ class LeanExecutor(Executor):
         return self._dispatch(wait_set)
 
     def _dispatch(self, wait_set: Any) -> bool:
-        ready_waitables = [w for w in self._waitables if w.is_ready(wait_set)]
+        ready_waitables = ([w for w in self._waitables if w.is_ready(wait_set)]
+                           if self._with_events else [])
         ran = [_run_ready(wait_set, kind, entities, run) for kind, entities, run in (
             ("timer", self._timers, self._run_timer),
             ("subscription", self._subscriptions, self._run_subscription),

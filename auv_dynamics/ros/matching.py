@@ -121,8 +121,9 @@ class MatchReporter:
     """Publishes the node's endpoint matching on :data:`MATCHING_TOPIC` whenever it changes.
 
     It polls every :data:`FAST_PERIOD_S` while the picture changes and every
-    :data:`SLOW_PERIOD_S` once it has been still for :data:`STILL_AFTER_S`
-    (a steady-clock timer: it runs before a simulated clock exists).
+    :data:`SLOW_PERIOD_S` once it has been still for :data:`STILL_AFTER_S`, or
+    as soon as a simulated clock runs (a steady-clock timer: it runs before a
+    simulated clock exists).
     """
 
     def __init__(self, node: Node) -> None:
@@ -145,8 +146,20 @@ class MatchReporter:
             self._changed_at = now
             self.publisher.publish(report_to_msg(self.name, endpoints))
             self._set_period(fast=True)
-        elif self._fast and now - self._changed_at > STILL_AFTER_S:
+        elif self._fast and (now - self._changed_at > STILL_AFTER_S or self._clock_runs()):
             self._set_period(fast=False)
+
+    def _clock_runs(self) -> bool:
+        """Whether the simulated clock has started: the lockstep graph is past its
+        handshake (the plant steps only once it is joined up), so a change from now
+        on (a late viewer) need not be seen within the fast period."""
+        clock = self.node.get_clock()
+        return bool(getattr(clock, "ros_time_is_active", False)) and clock.now().nanoseconds > 0
+
+    @property
+    def period_s(self) -> float:
+        """The polling period now, s."""
+        return FAST_PERIOD_S if self._fast else SLOW_PERIOD_S
 
     def _set_period(self, *, fast: bool) -> None:
         if fast != self._fast:
