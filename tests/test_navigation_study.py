@@ -100,3 +100,16 @@ def test_an_hour_without_fixes_meets_the_heading_and_drift_targets() -> None:
     assert row["drift_pct_distance"] < ns.DRIFT_TARGET_PCT, row
     assert row["nees_mean"] is None  # left out of the replay
 
+
+
+def test_the_section_gives_the_monte_carlo_nees_of_a_few_short_runs(study, tmp_path) -> None:
+    mc = section.monte_carlo("auvdh", 3, 5.0, section.NEES_IMU_RATE)
+    summary = mc.summary()
+    nees = {"seeds": 3, "duration_s": 5.0, "dof": mc.dof, **summary}
+    text = "\n".join(section.document_lines({
+        "navigation_lawnmower_rows": study.lawnmower_rows,
+        "navigation_current_rows": study.current_rows, "navigation_nees": nees}))
+    assert mc.dof == 11 and mc.nees_runs.shape[0] == 3
+    assert f"mean {summary['mean']:.2f}" in text
+    assert f"[{summary['lower']:.2f}, {summary['upper']:.2f}]" in text
+    assert text.count("**met**") + text.count("**not met**") == 4

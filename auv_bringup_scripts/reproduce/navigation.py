@@ -1,7 +1,8 @@
 """The navigation results: an hour of AUVDH lawnmower without fixes, and a turning current.
 
 The lawnmower with and without the compass; the EKF's estimate of a current
-that turns by 90 deg over 10 minutes.
+that turns by 90 deg over 10 minutes; the Monte-Carlo NEES of the filter with
+its current states over 50 seeds (:func:`auv_control.bench_ekf.monte_carlo`).
 
 Runs :func:`auv_bringup_scripts.navigation_study.run_study` (offline), writes its
 two figures and gives the section of ``docs/results.md``.
@@ -15,6 +16,7 @@ from typing import Any
 from auv_bringup_scripts import navigation_study as nav_study
 from auv_bringup_scripts.reproduce.document import markdown_table
 from auv_bringup_scripts.reproduce.progress import log
+from auv_control.bench_ekf import monte_carlo
 
 LAWNMOWER_FIGURE = nav_study.LAWNMOWER_FIGURE
 CURRENT_FIGURE = nav_study.CURRENT_FIGURE
@@ -31,15 +33,24 @@ CURRENT_COLUMNS = (
     ("nees_mean", "NEES mean"), ("nees_dof", "NEES dof"), ("meets_target", "target met"))
 
 
-def navigation(figures: Path, **durations: float) -> dict[str, Any]:
+#: The Monte-Carlo NEES: seeds, seconds of survey, IMU rate (Hz) (``bench_ekf``'s test set-up).
+NEES_SEEDS, NEES_DURATION_S, NEES_IMU_RATE = 50, 120.0, 50.0
+
+
+def navigation(figures: Path, *, nees_seeds: int = NEES_SEEDS,
+               nees_duration: float = NEES_DURATION_S, **durations: float) -> dict[str, Any]:
     """Run the study (``lawnmower_duration``, ``current_duration`` as for ``run_study``) and
-    write its figures; its rows and wall times."""
+    the Monte-Carlo NEES, and write the figures; their rows and wall times."""
     study = nav_study.run_study(progress=log, **durations)
     nav_study.plot_lawnmower(study, figures / LAWNMOWER_FIGURE)
     nav_study.plot_current(study, figures / CURRENT_FIGURE)
+    log(f"Monte-Carlo NEES: {nees_seeds} seeds x {nees_duration:g} s")
+    mc = monte_carlo("auvdh", nees_seeds, nees_duration, NEES_IMU_RATE)
+    nees = {"seeds": nees_seeds, "duration_s": nees_duration, "dof": mc.dof, **mc.summary()}
     return {"navigation_lawnmower_rows": study.lawnmower_rows,
             "navigation_current_rows": study.current_rows,
-            "navigation_wall_s": study.wall_s}
+            "navigation_nees": nees,
+            "navigation_wall_s": {**study.wall_s, "Monte-Carlo NEES": float(sum(mc.wall_s))}}
 
 
 def _verdict(met: bool) -> str:
@@ -85,6 +96,20 @@ def document_lines(s: dict[str, Any]) -> list[str]:
         f"- current estimate: {_verdict(current[0]['meets_target'])}",
         "",
     ]
+    nees = s.get("navigation_nees")
+    if nees:
+        consistent = nees["lower"] <= nees["mean"] <= nees["upper"] and nees["inside"] >= 0.90
+        lines += [
+            f"Monte-Carlo NEES ({nees['dof']} dof, position, velocity, attitude and current): "
+            f"{nees['seeds']} seeds of the {nees['duration_s']:g} s survey, IMU "
+            f"{NEES_IMU_RATE:g} Hz, each seed's water track in a random-walk current drawn from "
+            "the filter's own current model (`python -m auv_control.bench_ekf`). The average over "
+            f"the runs has mean {nees['mean']:.2f}; its 95 % interval is "
+            f"[{nees['lower']:.2f}, {nees['upper']:.2f}] and it lies inside at "
+            f"{100 * nees['inside']:.1f} % of the epochs ({100 * nees['above']:.1f} % above, "
+            f"{100 * nees['below']:.1f} % below): {_verdict(consistent)}",
+            "",
+        ]
     wall = s.get("navigation_wall_s")
     if wall:
         lines += ["Wall time: " + ", ".join(f"{k} {v:.0f} s" for k, v in wall.items()), ""]
