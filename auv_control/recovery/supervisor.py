@@ -38,6 +38,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from auv_control.recovery.line import LineEstimate
 from auv_control.recovery.track import FixVerdict, TrackEstimator, TrackParams, TrackState
 from auv_dynamics import quaternion as quat
 from auv_dynamics.hoop import HoopGeometry
@@ -83,6 +84,10 @@ class SupervisorParams:
     min_current: float = 0.1  #: m/s, weaker currents leave the waiting heading alone
     setpoint_step_m: float = 0.05  #: m, smallest setpoint change worth a re-plan
     setpoint_step_deg: float = 1.0  #: deg, the same in heading
+    #: an aligned setpoint moves only when the path estimate moved by more than this many
+    #: of its own standard deviations (else the move is as likely noise as news, and at
+    #: 1 m/s of current each sway costs thrust the AUVDH does not have to spare)
+    setpoint_sigma_gate: float = 2.0
     track: TrackParams = field(default_factory=TrackParams)
 
     @property
@@ -152,6 +157,7 @@ class RecoverySupervisor:
         self._host_position = self.setpoint_position.copy()
         self._current: FloatArray | None = None
         self._anchor: FloatArray | None = None  #: hoop centre when the attempt began
+        self._aligned: tuple[FloatArray, float] | None = None  #: the attempt's held setpoint
 
     def waiting_yaw(self) -> float:
         """Heading while waiting: bow into the current when it is known (above
@@ -201,19 +207,36 @@ class RecoverySupervisor:
         u = v / speed
         return float((hoop_centre[:2] - track.position[:2]) @ u), speed, rng
 
+    def path_line(self, track: TrackState) -> LineEstimate | None:
+        """The fitted straight path, oriented along the track's travel; ``None`` until
+        its direction is known to three standard deviations within the heading bound
+        (a line less sure than that is no basis for turning the hoop onto it)."""
+        line = self.tracker.line.solve()
+        if line is None or 3.0 * line.heading_std > self.hoop.max_heading_misalignment:
+            return None
+        if float(line.direction @ track.velocity[:2]) < 0.0:
+            line = LineEstimate(line.point, -line.direction, line.covariance, line.count)
+        return line
+
     def aligned_pose(self, track: TrackState) -> tuple[FloatArray, float]:
         """Host CG position and heading that put the hoop on the AUV's line, facing it.
 
-        The hoop centre goes to the foot of the perpendicular onto the line from
-        where the hoop was when the attempt began (the station before that): a
-        sideways move, not a chase, at the AUV's depth.
+        The line is the fit through the approach's fixes (:meth:`path_line`), else
+        the track's position and velocity. The hoop centre goes to the foot of the
+        perpendicular onto the line from where the hoop was when the attempt began
+        (the station before that): a sideways move, not a chase, at the AUV's depth.
         """
-        v = track.velocity[:2]
-        yaw_travel = math.atan2(v[1], v[0])
-        u = np.array([math.cos(yaw_travel), math.sin(yaw_travel), 0.0])
         anchor = self.params.station_ned if self._anchor is None else self._anchor
-        foot = track.position + u * float((anchor - track.position) @ u)
-        foot[2] = track.position[2]
+        line = self.path_line(track)
+        if line is not None:
+            yaw_travel = math.atan2(line.direction[1], line.direction[0])
+            foot = np.array([*line.foot(anchor), track.position[2]])
+        else:
+            v = track.velocity[:2]
+            yaw_travel = math.atan2(v[1], v[0])
+            u = np.array([math.cos(yaw_travel), math.sin(yaw_travel), 0.0])
+            foot = track.position + u * float((anchor - track.position) @ u)
+            foot[2] = track.position[2]
         yaw = self.hoop.host_yaw_facing(yaw_travel)
         offset = quat.rotation_matrix(quat.from_euler(0.0, 0.0, yaw)) @ np.asarray(
             self.hoop.centre)
@@ -301,7 +324,7 @@ class RecoverySupervisor:
             self._set(self.setpoint_position, self.waiting_yaw())
         else:
             self.attempt = 1
-            self._anchor = centre.copy()
+            self._anchor, self._aligned = centre.copy(), None
             self._go(t, Phase.ALIGN, f"AUV detected at {incoming[3]:.1f} m, "
                                      f"{incoming[2]:.2f} m/s")
             self._align(t, host_p, centre, since_fix, captured)
@@ -323,14 +346,36 @@ class RecoverySupervisor:
         to_go, speed, rng = self.approach(track, centre)
         if speed < self.params.min_closing_speed:
             return
-        position, yaw = self.aligned_pose(track)
-        self._set(position, yaw)
+        settled = self._settled(track)
+        if settled is not None:
+            self._set(*settled)
         if self.phase is Phase.ALIGN and (
                 rng <= self.params.deploy_range_m
                 or (speed > 0 and to_go / speed <= self.params.deploy_time_to_arrival_s)):
             self.deploy = True
             self._go(t, Phase.CAPTURE, f"deploy the hoop: range {rng:.1f} m, "
                                        f"arrival in {to_go / max(speed, 1e-9):.1f} s")
+
+    def _settled(self, track: TrackState) -> tuple[FloatArray, float] | None:
+        """The attempt's aligned setpoint: ``None`` (keep the present one) while the path
+        is not determined; else it moves only when the estimate moved by more than
+        ``setpoint_sigma_gate`` of its standard deviations (cross position at the hoop,
+        heading), so the AUVDH sways on news of the path and not on the noise of a fix."""
+        line = self.path_line(track)
+        if line is None:
+            return self._aligned
+        position, yaw = self.aligned_pose(track)
+        if self._aligned is not None:
+            held, held_yaw = self._aligned
+            k, p = self.params.setpoint_sigma_gate, self.params
+            near = float(np.linalg.norm(position[:2] - held[:2])) <= max(
+                p.setpoint_step_m, k * line.cross_std_at(position))
+            same = abs(_wrap(yaw - held_yaw)) <= max(math.radians(p.setpoint_step_deg),
+                                                     k * line.heading_std)
+            if near and same and abs(position[2] - held[2]) <= p.arrival_tolerance_m:
+                return self._aligned
+        self._aligned = (position, yaw)
+        return self._aligned
 
     def _capture(self, t: float, host_p: FloatArray, centre: FloatArray, since_fix: float,
                  captured: bool) -> None:
@@ -352,6 +397,7 @@ class RecoverySupervisor:
         if self.attempt < self.params.max_attempts:
             self._go(t, Phase.REATTEMPT, f"attempt {self.attempt} missed: stow, hold and "
                                          "wait for the next approach")
+            self.tracker.line.reset()  # the next approach's path is learned from its fixes
             self._set(self._host_position, quat.to_euler(self.setpoint_quaternion)[2])
         else:
             self._go(t, Phase.ASCEND, f"attempt {self.attempt} missed, no attempt left: ascend")
@@ -362,7 +408,7 @@ class RecoverySupervisor:
         incoming = self._incoming(t, centre)
         if incoming is not None and incoming[1] > 2 * self.params.passed_margin_m:
             self.attempt += 1
-            self._anchor = centre.copy()
+            self._anchor, self._aligned = centre.copy(), None
             self._go(t, Phase.ALIGN, f"new approach at {incoming[3]:.1f} m: "
                                      f"attempt {self.attempt}")
             self._align(t, host_p, centre, since_fix, captured)

@@ -12,7 +12,8 @@ chi-square bound (3 degrees of freedom). Rejected fixes (outside the gate, not
 finite, older than the track) leave the track as it was; after
 ``max_rejections`` rejections in a row, or a gap longer than ``max_gap_s``
 without an accepted fix, the next fix starts a new track (the old one was wrong
-or is stale).
+or is stale). Every accepted fix of the track also goes into its straight-line fit
+(:class:`auv_control.recovery.line.LineFit`, ``line``), which a new track restarts.
 """
 
 from __future__ import annotations
@@ -22,6 +23,8 @@ from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
+
+from auv_control.recovery.line import LineFit
 
 FloatArray = NDArray[np.float64]
 
@@ -81,6 +84,7 @@ class TrackEstimator:
         self.last_accepted = -math.inf  #: s
         self.accepted = 0  #: accepted fixes of the current track
         self.rejections = 0  #: rejections in a row
+        self.line = LineFit()  #: the straight path through the accepted fixes
 
     def _propagated(self, t: float) -> tuple[FloatArray, FloatArray]:
         dt = t - self.time
@@ -98,6 +102,8 @@ class TrackEstimator:
         self.P[0:3, 0:3] = r
         self.P[3:6, 3:6] = self.params.initial_speed_std**2 * np.eye(3)
         self.time, self.last_accepted, self.accepted, self.rejections = t, t, 1, 0
+        self.line.reset()
+        self.line.add(z, r)
         return FixVerdict(True, "new track")
 
     def update(self, t: float, z_ned: ArrayLike, covariance: ArrayLike) -> FixVerdict:
@@ -130,6 +136,7 @@ class TrackEstimator:
         self.time, self.last_accepted = t, t
         self.accepted += 1
         self.rejections = 0
+        self.line.add(z, r)
         return FixVerdict(True, "accepted", d2)
 
     def _reject(self, reason: str, d2: float = math.nan) -> FixVerdict:
