@@ -205,3 +205,35 @@ def test_setpoints_are_sent_only_when_they_change() -> None:
         world.run(world.t + DT)
         sent.append(world.sup._command().new_setpoint)  # the same setpoint again
     assert not any(sent)
+
+
+def test_noisy_fixes_move_the_aligned_setpoint_rarely_and_onto_the_line() -> None:
+    # USBL-like noise: 0.5 deg across the beam, so the error grows with range
+    rng = np.random.default_rng(11)
+    yaw = math.radians(15.0)
+    u = np.array([math.cos(yaw), math.sin(yaw), 0.0])
+    n = np.array([-u[1], u[0], 0.0])
+    start = STATION + 2.0 * n - 80.0 * u
+    sup = RecoverySupervisor(PARAMS, HOOP)
+    host_p, host_q = np.array([0.0, 0.0, 0.5]), quat.from_euler(0.0, 0.0, 0.0)
+    moves, fixes, t = [], 0, 0.0
+    while t < 95.0:
+        auv = start + 0.8 * u * t
+        if abs(t - round(t)) < 1e-9:
+            sigma = max(0.1, math.radians(0.5) * float(np.linalg.norm(auv - host_p)))
+            rel = quat.rotation_matrix(host_q).T @ (auv - host_p + rng.normal(0.0, sigma, 3))
+            sup.fix(t, rel, sigma**2 * np.eye(3), host_p, host_q)
+            fixes += sup.phase in (Phase.ALIGN, Phase.CAPTURE)
+        cmd = sup.step(t, host_p, host_q)
+        if cmd.new_setpoint and cmd.phase in (Phase.ALIGN, Phase.CAPTURE):
+            moves.append(t)
+        host_p, host_q = cmd.setpoint_position, cmd.setpoint_quaternion
+        t += DT
+    assert sup.phase is Phase.CAPTURE
+    # a sway on news of the path, not on every fix
+    assert 1 <= len(moves) < fixes / 4
+    centre = HOOP.centre_ned(host_p, host_q)
+    off = centre - STATION - 2.0 * n
+    assert abs(float(off @ n)) < HOOP.capture_radius
+    heading = quat.rotation_matrix(host_q) @ np.asarray(HOOP.entry_direction)
+    assert math.degrees(math.acos(float(heading @ u))) < 3.0
