@@ -237,3 +237,61 @@ def test_noisy_fixes_move_the_aligned_setpoint_rarely_and_onto_the_line() -> Non
     assert abs(float(off @ n)) < HOOP.capture_radius
     heading = quat.rotation_matrix(host_q) @ np.asarray(HOOP.entry_direction)
     assert math.degrees(math.acos(float(heading @ u))) < 3.0
+
+
+def _confirmed_supervisor(params: SupervisorParams, yaw_travel: float) -> tuple[
+        RecoverySupervisor, np.ndarray]:
+    """A supervisor with a converged straight track through the station (exact fixes)."""
+    sup = RecoverySupervisor(params, HOOP)
+    u = np.array([math.cos(yaw_travel), math.sin(yaw_travel), 0.0])
+    start = STATION - 40.0 * u
+    for k in range(20):
+        sup.fix(float(k), start + 0.8 * u * k - STATION, 0.01 * np.eye(3), STATION,
+                [1.0, 0, 0, 0])
+    return sup, u
+
+
+def test_heading_bias_turns_towards_the_best_holding_within_half_the_bound() -> None:
+    # a polar whose best direction is the current flowing 140 deg from the bow (from 40 deg
+    # off it); the current here flows at 10 deg across the path, so from 10 deg off the bow
+    polar = tuple((float(d), 1.0 + 0.3 * math.cos(math.radians(d - 140.0)))
+                  for d in np.arange(0.0, 181.0, 2.5))
+    params = SupervisorParams(holding_polar=polar)
+    sup, u = _confirmed_supervisor(params, 0.0)
+    current = 1.0 * np.array([math.cos(math.radians(10.0)), math.sin(math.radians(10.0)), 0])
+    sup.step(19.0, STATION, quat.from_euler(0, 0, math.pi), current_ned=current)
+    track = sup.tracker.predict(19.0)
+    _, yaw = sup.aligned_pose(track)
+    facing = HOOP.host_yaw_facing(0.0)
+    bias = math.degrees(_wrapped(yaw - facing))
+    half = 0.5 * math.degrees(HOOP.max_heading_misalignment)
+    # the best (30 deg more) lies beyond half the bound: the turn stops at the limit, on the
+    # side that brings the current nearer 40 deg off the bow
+    assert abs(bias) == pytest.approx(half)
+    assert sup.holding(yaw) > sup.holding(facing) > sup.holding(facing - math.radians(bias))
+    # no polar, or no current: no bias
+    plain, _ = _confirmed_supervisor(PARAMS, 0.0)
+    plain.step(19.0, STATION, quat.from_euler(0, 0, math.pi), current_ned=current)
+    assert plain.aligned_pose(plain.tracker.predict(19.0))[1] == pytest.approx(facing)
+    still, _ = _confirmed_supervisor(params, 0.0)
+    assert still.heading_bias(facing) == 0.0
+
+
+def _wrapped(angle: float) -> float:
+    return (angle + math.pi) % (2.0 * math.pi) - math.pi
+
+
+def test_a_push_along_the_path_moves_the_setpoint_along_it_not_across() -> None:
+    world = World(STATION + np.array([-80.0, 1.5, 0.0]), [0.8, 0.0, 0.0])
+    world.run(60.0)
+    assert world.sup.phase in (Phase.ALIGN, Phase.CAPTURE)
+    held = world.sup.setpoint_position.copy()
+    # the current pushes the AUVDH 3 m down the path (north, the AUV's way)
+    world.host_p = held + np.array([3.0, 0.0, 0.0])
+    cmd = world.sup.step(world.t, world.host_p, world.host_q)
+    assert cmd.new_setpoint
+    np.testing.assert_allclose(cmd.setpoint_position[:2], world.host_p[:2], atol=0.05)
+    # a push smaller than the tolerance leaves the setpoint where it was
+    world.host_p = cmd.setpoint_position + np.array([0.5, 0.0, 0.0])
+    again = world.sup.step(world.t + DT, world.host_p, world.host_q)
+    np.testing.assert_allclose(again.setpoint_position, cmd.setpoint_position)

@@ -21,6 +21,7 @@ Same case and seed, same bits.
 
 from __future__ import annotations
 
+import functools
 import math
 import time
 from collections.abc import Callable
@@ -30,6 +31,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from auv_control.capability import holdable_polar
 from auv_control.closed_loop import ClosedLoop, Recording, SimConfig
 from auv_control.recovery.cases import DrawnCase, RecoveryCase
 from auv_control.recovery.supervisor import (
@@ -99,12 +101,23 @@ def _loop(vehicle: Vehicle, controller: str, nav: str, trajectory: Trajectory, x
     return ClosedLoop.build(config, vehicle, trajectory, x0)
 
 
+@functools.lru_cache(maxsize=4)
+def holding_polar(vehicle: str = HOST_VEHICLE, step_deg: float = 2.5
+                  ) -> tuple[tuple[float, float], ...]:
+    """The vehicle's holdable current by the direction it flows (0..180 deg from the bow),
+    :func:`auv_control.capability.holdable_polar`; computed once per process (about 2 s)."""
+    directions = np.arange(0.0, 180.0 + step_deg / 2, step_deg)
+    speeds = holdable_polar(load_vehicle(vehicle), directions)
+    return tuple((float(d), float(v)) for d, v in zip(directions, speeds, strict=True))
+
+
 def supervisor_params(case: RecoveryCase) -> SupervisorParams:
-    """The supervisor's settings for a case (its launch geometry)."""
+    """The supervisor's settings for a case (its launch geometry, the AUVDH's holding polar)."""
     return SupervisorParams(launch_position_ned=case.winch_ned,
                             vessel_heading_deg=case.vessel_heading_deg,
                             aft_clearance_m=case.aft_clearance_m,
-                            mission_depth_m=case.mission_depth_m)
+                            mission_depth_m=case.mission_depth_m,
+                            holding_polar=holding_polar(HOST_VEHICLE))
 
 
 @dataclass

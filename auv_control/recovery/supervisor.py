@@ -88,6 +88,10 @@ class SupervisorParams:
     #: of its own standard deviations (else the move is as likely noise as news, and at
     #: 1 m/s of current each sway costs thrust the AUVDH does not have to spare)
     setpoint_sigma_gate: float = 2.0
+    #: the AUVDH's holding polar: (direction the current flows towards, deg from the bow,
+    #: 0..180, the vehicle symmetric port/starboard; holdable m/s), as
+    #: :func:`auv_control.capability.holdable_polar` gives it; empty: no heading bias
+    holding_polar: tuple[tuple[float, float], ...] = ()
     track: TrackParams = field(default_factory=TrackParams)
 
     @property
@@ -218,13 +222,43 @@ class RecoverySupervisor:
             line = LineEstimate(line.point, -line.direction, line.covariance, line.count)
         return line
 
+    def holding(self, yaw: float) -> float:
+        """Current the AUVDH holds (m/s, :attr:`SupervisorParams.holding_polar`) at heading
+        ``yaw`` in the known current's direction; NaN without a polar or a current."""
+        c, polar = self._current, self.params.holding_polar
+        if c is None or not polar or float(np.hypot(c[0], c[1])) < self.params.min_current:
+            return math.nan
+        relative = abs(math.degrees(_wrap(math.atan2(c[1], c[0]) - yaw)))
+        table = np.asarray(polar, dtype=float)
+        return float(np.interp(relative, table[:, 0], table[:, 1]))
+
+    def heading_bias(self, facing_yaw: float) -> float:
+        """Turn (rad) off the facing heading, within half the hoop's heading bound, to
+        where the AUVDH holds the most of the known current (0 without one).
+
+        The other half of the bound is left to the AUV's own heading error and the
+        path's (known to 3 sigma within a third of the bound, :meth:`path_line`).
+        Among equal holdings the smallest turn. The ring is one-way (it sits ahead of
+        the bow inside the frame's outline, so an AUV from astern would meet the
+        frame first): turning the AUVDH round to take the hoop the other way is not
+        an option.
+        """
+        if math.isnan(self.holding(facing_yaw)):
+            return 0.0
+        half = 0.5 * math.degrees(self.hoop.max_heading_misalignment)
+        turns = sorted(np.arange(-half, half + 1e-9, 0.5), key=abs)
+        best = max(turns, key=lambda d: self.holding(facing_yaw + math.radians(d)))
+        return math.radians(float(best))
+
     def aligned_pose(self, track: TrackState) -> tuple[FloatArray, float]:
         """Host CG position and heading that put the hoop on the AUV's line, facing it.
 
         The line is the fit through the approach's fixes (:meth:`path_line`), else
         the track's position and velocity. The hoop centre goes to the foot of the
-        perpendicular onto the line from where the hoop was when the attempt began
-        (the station before that): a sideways move, not a chase, at the AUV's depth.
+        perpendicular onto the line from the anchor (where the hoop is, see
+        :meth:`_settled`; the station before an attempt): a sideways move, not a
+        chase, at the AUV's depth. The heading faces the path, turned by
+        :meth:`heading_bias`.
         """
         anchor = self.params.station_ned if self._anchor is None else self._anchor
         line = self.path_line(track)
@@ -238,6 +272,7 @@ class RecoverySupervisor:
             foot = track.position + u * float((anchor - track.position) @ u)
             foot[2] = track.position[2]
         yaw = self.hoop.host_yaw_facing(yaw_travel)
+        yaw = _wrap(yaw + self.heading_bias(yaw))
         offset = quat.rotation_matrix(quat.from_euler(0.0, 0.0, yaw)) @ np.asarray(
             self.hoop.centre)
         return foot - offset, yaw
@@ -346,7 +381,7 @@ class RecoverySupervisor:
         to_go, speed, rng = self.approach(track, centre)
         if speed < self.params.min_closing_speed:
             return
-        settled = self._settled(track)
+        settled = self._settled(track, centre)
         if settled is not None:
             self._set(*settled)
         if self.phase is Phase.ALIGN and (
@@ -356,19 +391,29 @@ class RecoverySupervisor:
             self._go(t, Phase.CAPTURE, f"deploy the hoop: range {rng:.1f} m, "
                                        f"arrival in {to_go / max(speed, 1e-9):.1f} s")
 
-    def _settled(self, track: TrackState) -> tuple[FloatArray, float] | None:
+    def _settled(self, track: TrackState, centre: FloatArray) -> tuple[FloatArray, float] | None:
         """The attempt's aligned setpoint: ``None`` (keep the present one) while the path
         is not determined; else it moves only when the estimate moved by more than
         ``setpoint_sigma_gate`` of its standard deviations (cross position at the hoop,
-        heading), so the AUVDH sways on news of the path and not on the noise of a fix."""
+        heading), so the AUVDH sways on news of the path and not on the noise of a fix,
+        or when the current has pushed the hoop more than ``arrival_tolerance_m`` along
+        the path from its setpoint. The foot is dropped from where the hoop is now: the
+        passage needs the hoop on the line, not at one point of it, and winning back
+        metres along the line takes thrust the AUVDH needs across it and in yaw near its
+        capacity (the push is downstream, so it also never closes on the AUV)."""
         line = self.path_line(track)
         if line is None:
             return self._aligned
+        self._anchor = centre.copy()
         position, yaw = self.aligned_pose(track)
         if self._aligned is not None:
             held, held_yaw = self._aligned
             k, p = self.params.setpoint_sigma_gate, self.params
-            near = float(np.linalg.norm(position[:2] - held[:2])) <= max(
+            across = np.array([-line.direction[1], line.direction[0]])
+            held_centre = self.hoop_centre(held, quat.from_euler(0.0, 0.0, held_yaw))
+            drift = abs(float((centre[:2] - held_centre[:2]) @ line.direction))
+            near = drift <= p.arrival_tolerance_m and abs(float(
+                (position[:2] - held[:2]) @ across)) <= max(
                 p.setpoint_step_m, k * line.cross_std_at(position))
             same = abs(_wrap(yaw - held_yaw)) <= max(math.radians(p.setpoint_step_deg),
                                                      k * line.heading_std)
