@@ -8,6 +8,7 @@ import pytest
 from scipy.stats import binomtest
 
 from auv_control.recovery.monte_carlo import (
+    angle_lines,
     document_lines,
     failure_modes,
     markdown_table,
@@ -57,3 +58,15 @@ def test_table_and_failure_modes() -> None:
     doc = document_lines(rows, wall_time_s=12.0, workers=2)
     assert doc[0].startswith("### Recovery capture rate")
     assert any("Wall time 12 s over 2" in line for line in doc)
+
+
+def test_angle_lines_count_captures_per_bin_of_the_current_angle() -> None:
+    angles = [16.0, 29.9, 30.0, 59.0, 60.0, 75.0, -20.0]
+    captured = [True, False, True, True, False, False, True]
+    rows = [{**_row("recovery_b", 1.0, k, c), "current_across_deg": a}
+            for k, (a, c) in enumerate(zip(angles, captured, strict=True))]
+    rows.append(_row("recovery_b", 1.0, 99, True))  # an old row without the angle: left out
+    lines = angle_lines(rows)
+    assert lines[0] == "| current (m/s) | 15-30 deg | 30-60 deg | 60-75 deg |"
+    assert lines[2] == "| 1.0 | 2 of 3 | 2 of 2 | 0 of 2 |"
+    assert "Captures by the current's angle" in "\n".join(document_lines(rows))

@@ -48,7 +48,9 @@ def run_one(spec: RunSpec) -> dict[str, Any]:
     """The metrics row of one run (top level, so worker processes can import it)."""
     result = simulate(make_case(spec.case, current_speed=spec.current_speed, seed=spec.seed,
                                 rate_hz=spec.rate_hz))
+    drawn = result.drawn
     return {"case": spec.case, "current_speed": spec.current_speed, "seed": spec.seed,
+            "current_across_deg": drawn.current_direction_deg - drawn.approach_heading_deg,
             **result.metrics}
 
 
@@ -135,6 +137,30 @@ def failure_modes(rows: Iterable[dict[str, Any]]) -> list[str]:
     return lines or ["- none"]
 
 
+#: Bins (deg) of the current's angle across the approach, for :func:`angle_lines`.
+ANGLE_BINS = ((15.0, 30.0), (30.0, 60.0), (60.0, 75.0))
+
+
+def angle_lines(rows: Iterable[dict[str, Any]]) -> list[str]:
+    """Captures by the current's angle across the approach (the angle off the AUVDH's bow
+    while it faces the path), per current speed: where its holding runs out."""
+    lines = ["| current (m/s) | " + " | ".join(f"{lo:.0f}-{hi:.0f} deg" for lo, hi in ANGLE_BINS)
+             + " |", "|---|" + "---|" * len(ANGLE_BINS)]
+    by_speed: dict[float, list[dict[str, Any]]] = {}
+    for row in rows:
+        if "current_across_deg" in row:
+            by_speed.setdefault(float(row["current_speed"]), []).append(row)
+    for speed, group in sorted(by_speed.items()):
+        cells = []
+        for k, (lo, hi) in enumerate(ANGLE_BINS):
+            last = k == len(ANGLE_BINS) - 1  # the last bin holds its upper edge
+            inside = [r for r in group if lo <= abs(r["current_across_deg"]) < hi
+                      or (last and abs(r["current_across_deg"]) == hi)]
+            cells.append(f"{sum(bool(r['captured']) for r in inside)} of {len(inside)}")
+        lines.append(f"| {speed:.1f} | " + " | ".join(cells) + " |")
+    return lines
+
+
 def document_lines(rows: Sequence[dict[str, Any]], *, wall_time_s: float | None = None,
                    workers: int = 1) -> list[str]:
     """The Monte Carlo section of a report: the table, the failure modes, how it ran."""
@@ -145,6 +171,7 @@ def document_lines(rows: Sequence[dict[str, Any]], *, wall_time_s: float | None 
              f"{rate[0]:g} Hz; the current's direction drawn within +-30 deg of 45 deg across "
              "the approach, the AUV's heading, sway and start jittered.", ""]
     lines += markdown_table(rows) + ["", "Failure modes:", ""] + failure_modes(rows)
+    lines += ["", "Captures by the current's angle across the approach:", ""] + angle_lines(rows)
     if wall_time_s is not None:
         lines += ["", f"Wall time {wall_time_s:.0f} s over {workers} process(es)."]
     return lines
