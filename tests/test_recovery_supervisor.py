@@ -295,3 +295,37 @@ def test_a_push_along_the_path_moves_the_setpoint_along_it_not_across() -> None:
     world.host_p = cmd.setpoint_position + np.array([0.5, 0.0, 0.0])
     again = world.sup.step(world.t + DT, world.host_p, world.host_q)
     np.testing.assert_allclose(again.setpoint_position, cmd.setpoint_position)
+
+
+def test_beyond_its_holding_facing_it_waits_where_it_holds_and_faces_late() -> None:
+    # the AUVDH's own polar; a 1.0 m/s current flowing 70 deg across the path (north)
+    from auv_control.recovery.offline import holding_polar
+
+    params = SupervisorParams(holding_polar=holding_polar("auvdh"), face_lead_s=20.0)
+    current = np.array([math.cos(math.radians(70.0)), math.sin(math.radians(70.0)), 0.0])
+    world = World(STATION + np.array([-80.0, 1.0, 0.0]), [0.8, 0.0, 0.0], params)
+    facing = HOOP.host_yaw_facing(0.0)
+    yaws, arrival = [], []
+    while world.t < 115.0:
+        t = world.t
+        rel = quat.rotation_matrix(world.host_q).T @ (world.auv(t) - world.host_p)
+        if abs(t - round(t)) < 1e-9:
+            world.sup.fix(t, rel, 0.01 * np.eye(3), world.host_p, world.host_q)
+        cmd = world.sup.step(t, world.host_p, world.host_q, current_ned=current)
+        world.host_p, world.host_q = cmd.setpoint_position, cmd.setpoint_quaternion
+        if cmd.phase in (Phase.ALIGN, Phase.CAPTURE):
+            yaws.append(quat.to_euler(cmd.setpoint_quaternion)[2])
+            centre = HOOP.centre_ned(world.host_p, world.host_q)
+            arrival.append((centre[0] - world.auv(t)[0]) / 0.8)
+        world.t += DT
+    sup = world.sup
+    assert sup.holding(facing) < 1.0  # facing the path it cannot hold this current
+    yaws, arrival = np.array(yaws), np.array(arrival)
+    far, near = arrival > 25.0, (arrival < 15.0) & (arrival > 0.0)
+    wait = yaws[far][-1]
+    turn = abs(math.degrees(_wrapped(wait - facing)))
+    assert 5.0 < turn <= 90.0
+    assert sup.holding(wait) >= 1.0  # it waits where it holds the current
+    # late in the approach it faces the path (within the heading bias)
+    half = 0.5 * HOOP.max_heading_misalignment
+    assert np.all(np.abs([_wrapped(y - facing) for y in yaws[near]]) <= half + 1e-9)

@@ -42,7 +42,8 @@ from auv_control.recovery.supervisor import (
     Transition,
 )
 from auv_control.reference import ReferenceSample, Trajectory
-from auv_control.trajectories import Hold, goto_from, pose_from_yaw, transit
+from auv_control.trajectories import Hold, Pose, goto_from, pose_from_yaw, transit
+from auv_control.trajectories.goto import minimum_duration
 from auv_dynamics import quaternion as quat
 from auv_dynamics.hoop import CaptureJudge, HoopActuator, Passage, hoop_geometry
 from auv_dynamics.model import make_state
@@ -111,13 +112,23 @@ def holding_polar(vehicle: str = HOST_VEHICLE, step_deg: float = 2.5
     return tuple((float(d), float(v)) for d, v in zip(directions, speeds, strict=True))
 
 
+def face_lead(vehicle: Vehicle) -> float:
+    """s before the arrival to turn to face the path: twice the shortest quarter turn
+    within the vehicle's limits (:func:`auv_control.trajectories.goto.minimum_duration`),
+    the turn and as long again for the position loop to settle after it."""
+    return 2.0 * minimum_duration(Pose(np.zeros(3), quat.IDENTITY),
+                                  Pose(np.zeros(3), quat.from_euler(0.0, 0.0, math.pi / 2)),
+                                  vehicle.limits)
+
+
 def supervisor_params(case: RecoveryCase) -> SupervisorParams:
     """The supervisor's settings for a case (its launch geometry, the AUVDH's holding polar)."""
     return SupervisorParams(launch_position_ned=case.winch_ned,
                             vessel_heading_deg=case.vessel_heading_deg,
                             aft_clearance_m=case.aft_clearance_m,
                             mission_depth_m=case.mission_depth_m,
-                            holding_polar=holding_polar(HOST_VEHICLE))
+                            holding_polar=holding_polar(HOST_VEHICLE),
+                            face_lead_s=face_lead(load_vehicle(HOST_VEHICLE)))
 
 
 @dataclass

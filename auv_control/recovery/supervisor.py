@@ -92,6 +92,10 @@ class SupervisorParams:
     #: 0..180, the vehicle symmetric port/starboard; holdable m/s), as
     #: :func:`auv_control.capability.holdable_polar` gives it; empty: no heading bias
     holding_polar: tuple[tuple[float, float], ...] = ()
+    #: s before the AUV's arrival at which the AUVDH turns to face its path when facing
+    #: it would not hold the known current (it waits at the heading nearby where it
+    #: holds most until then); 0: it faces the path throughout
+    face_lead_s: float = 0.0
     track: TrackParams = field(default_factory=TrackParams)
 
     @property
@@ -381,9 +385,12 @@ class RecoverySupervisor:
         to_go, speed, rng = self.approach(track, centre)
         if speed < self.params.min_closing_speed:
             return
-        settled = self._settled(track, centre)
+        settled = self._settled(track, host_p, centre)
         if settled is not None:
-            self._set(*settled)
+            position, yaw = settled
+            if speed > 0.0 and to_go / speed > self.params.face_lead_s:
+                yaw = self.waiting_turn(yaw)
+            self._set(position, yaw)
         if self.phase is Phase.ALIGN and (
                 rng <= self.params.deploy_range_m
                 or (speed > 0 and to_go / speed <= self.params.deploy_time_to_arrival_s)):
@@ -391,7 +398,27 @@ class RecoverySupervisor:
             self._go(t, Phase.CAPTURE, f"deploy the hoop: range {rng:.1f} m, "
                                        f"arrival in {to_go / max(speed, 1e-9):.1f} s")
 
-    def _settled(self, track: TrackState, centre: FloatArray) -> tuple[FloatArray, float] | None:
+    def waiting_turn(self, facing_yaw: float) -> float:
+        """Heading while the AUV is still far: ``facing_yaw`` if that holds the known
+        current (:meth:`holding`), else the heading within 90 deg of it where the
+        AUVDH holds most (the smallest turn among equals).
+
+        Facing the path with the current near broadside it drifts across the line
+        at whatever its thrusters fall short by, for as long as it faces; waiting
+        where it holds and turning ``face_lead_s`` before the arrival keeps that
+        drift to the last seconds. The CG stays where facing puts the hoop on the
+        line, so the turn about it brings the hoop there.
+        """
+        c = self._current
+        held = self.holding(facing_yaw)
+        if math.isnan(held) or c is None or held >= float(np.hypot(c[0], c[1])):
+            return facing_yaw
+        turns = sorted(np.arange(-90.0, 90.5, 1.0), key=abs)
+        best = max(turns, key=lambda d: self.holding(facing_yaw + math.radians(d)))
+        return _wrap(facing_yaw + math.radians(float(best)))
+
+    def _settled(self, track: TrackState, host_p: FloatArray,
+                 centre: FloatArray) -> tuple[FloatArray, float] | None:
         """The attempt's aligned setpoint: ``None`` (keep the present one) while the path
         is not determined; else it moves only when the estimate moved by more than
         ``setpoint_sigma_gate`` of its standard deviations (cross position at the hoop,
@@ -410,8 +437,7 @@ class RecoverySupervisor:
             held, held_yaw = self._aligned
             k, p = self.params.setpoint_sigma_gate, self.params
             across = np.array([-line.direction[1], line.direction[0]])
-            held_centre = self.hoop_centre(held, quat.from_euler(0.0, 0.0, held_yaw))
-            drift = abs(float((centre[:2] - held_centre[:2]) @ line.direction))
+            drift = abs(float((host_p[:2] - held[:2]) @ line.direction))
             near = drift <= p.arrival_tolerance_m and abs(float(
                 (position[:2] - held[:2]) @ across)) <= max(
                 p.setpoint_step_m, k * line.cross_std_at(position))
