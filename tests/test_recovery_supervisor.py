@@ -329,3 +329,18 @@ def test_beyond_its_holding_facing_it_waits_where_it_holds_and_faces_late() -> N
     # late in the approach it faces the path (within the heading bias)
     half = 0.5 * HOOP.max_heading_misalignment
     assert np.all(np.abs([_wrapped(y - facing) for y in yaws[near]]) <= half + 1e-9)
+
+
+def test_no_heading_bias_while_the_current_takes_less_than_half_the_thrust() -> None:
+    polar = tuple((float(d), 1.0 + 0.3 * math.cos(math.radians(d - 140.0)))
+                  for d in np.arange(0.0, 181.0, 2.5))
+    sup, _ = _confirmed_supervisor(SupervisorParams(holding_polar=polar), 0.0)
+    facing = HOOP.host_yaw_facing(0.0)
+    direction = np.array([math.cos(math.radians(10.0)), math.sin(math.radians(10.0)), 0.0])
+    held = None
+    for speed, biased in ((0.5, False), (1.0, True)):
+        sup.step(19.0, STATION, quat.from_euler(0, 0, math.pi), current_ned=speed * direction)
+        held = sup.holding(facing)
+        # drag ~ speed^2: the share of the thrust the current takes facing the path
+        assert ((speed / held) ** 2 > 0.5) is biased
+        assert (sup.heading_bias(facing) != 0.0) is biased

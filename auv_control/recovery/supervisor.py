@@ -242,12 +242,16 @@ class RecoverySupervisor:
 
         The other half of the bound is left to the AUV's own heading error and the
         path's (known to 3 sigma within a third of the bound, :meth:`path_line`).
-        Among equal holdings the smallest turn. The ring is one-way (it sits ahead of
+        Among equal holdings the smallest turn. Only when the current takes more than
+        half the thrust facing the path (drag grows with the square of the speed:
+        ``(|c| / holding)^2 > 1/2``): with more than half left for the manoeuvre the
+        turn would spend misalignment margin for nothing. The ring is one-way (it sits ahead of
         the bow inside the frame's outline, so an AUV from astern would meet the
         frame first): turning the AUVDH round to take the hoop the other way is not
         an option.
         """
-        if math.isnan(self.holding(facing_yaw)):
+        held, c = self.holding(facing_yaw), self._current
+        if math.isnan(held) or c is None or float(np.hypot(c[0], c[1])) ** 2 <= 0.5 * held**2:
             return 0.0
         half = 0.5 * math.degrees(self.hoop.max_heading_misalignment)
         turns = sorted(np.arange(-half, half + 1e-9, 0.5), key=abs)
