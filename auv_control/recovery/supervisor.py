@@ -26,116 +26,28 @@ AUVDH's own navigation pose (:meth:`RecoverySupervisor.step`); outputs: a
 setpoint pose (NED, ``[w, x, y, z]``) for the AUVDH's trajectory, the hoop
 command and the phase.
 
-Its length (about 410 lines): one short method per phase of the one state machine.
+Its length (about 430 lines): one short method per phase of the one state machine, and the
+alignment's geometry, which reads and keeps its state (the data is in
+:mod:`auv_control.recovery.mission`, the heading choice in :mod:`auv_control.recovery.heading`).
 """
 
 from __future__ import annotations
 
-import enum
 import math
-from dataclasses import dataclass, field
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from auv_control.recovery import heading
 from auv_control.recovery.line import LineEstimate
-from auv_control.recovery.track import FixVerdict, TrackEstimator, TrackParams, TrackState
+from auv_control.recovery.mission import Command, Event, Phase, SupervisorParams, Transition
+from auv_control.recovery.track import FixVerdict, TrackEstimator, TrackState
 from auv_dynamics import quaternion as quat
 from auv_dynamics.hoop import HoopGeometry
 
 FloatArray = NDArray[np.float64]
 
-
-class Phase(enum.Enum):
-    """Phases of the recovery mission."""
-
-    STANDBY = "standby"
-    DESCEND = "descend"
-    DETECT = "detect"
-    ALIGN = "align"
-    CAPTURE = "capture"
-    REATTEMPT = "reattempt"
-    HOLD = "hold"
-    ASCEND = "ascend"
-    DONE = "done"
-
-
-@dataclass(frozen=True)
-class SupervisorParams:
-    """The mission's settings (SI, degrees only where the name says so)."""
-
-    launch_position_ned: tuple[float, float, float] = (0.0, 0.0, 0.0)  #: winch, m
-    vessel_heading_deg: float = 0.0  #: the launch vessel's heading; its aft is behind it
-    aft_clearance_m: float = 10.0  #: m, how far astern of the winch the AUVDH waits
-    mission_depth_m: float = 5.0  #: m
-    start_time_s: float = 0.0  #: s, end of standby
-    arrival_tolerance_m: float = 1.0  #: m, station reached (horizontal and depth)
-    descend_timeout_s: float = 45.0  #: s, at depth but held off the station (a current
-    #: it cannot hold there): detect from where it is
-    deploy_range_m: float = 50.0  #: m, close the hoop at this range (paper 001)...
-    deploy_time_to_arrival_s: float = 33.0  #: s, ...or this time to arrival
-    min_closing_speed: float = 0.2  #: m/s, slower is not an approach
-    passed_margin_m: float = 2.0  #: m, AUV this far past the hoop plane: passage over
-    max_attempts: int = 2  #: paper 001: a second attempt
-    lost_fix_s: float = 8.0  #: s without a good fix in align / capture: hold
-    abort_s: float = 30.0  #: s without a good fix in hold: ascend
-    reattempt_timeout_s: float = 120.0  #: s without a new approach: ascend
-    surface_depth_m: float = 0.3  #: m, depth of the ascent's end near the winch
-    min_current: float = 0.1  #: m/s, weaker currents leave the waiting heading alone
-    setpoint_step_m: float = 0.05  #: m, smallest setpoint change worth a re-plan
-    setpoint_step_deg: float = 1.0  #: deg, the same in heading
-    #: an aligned setpoint moves only when the path estimate moved by more than this many
-    #: of its own standard deviations (else the move is as likely noise as news, and at
-    #: 1 m/s of current each sway costs thrust the AUVDH does not have to spare)
-    setpoint_sigma_gate: float = 2.0
-    #: the AUVDH's holding polar: (direction the current flows towards, deg from the bow,
-    #: 0..180, the vehicle symmetric port/starboard; holdable m/s), as
-    #: :func:`auv_control.capability.holdable_polar` gives it; empty: no heading bias
-    holding_polar: tuple[tuple[float, float], ...] = ()
-    #: s before the AUV's arrival at which the AUVDH turns to face its path when facing
-    #: it would not hold the known current (it waits at the heading nearby where it
-    #: holds most until then); 0: it faces the path throughout
-    face_lead_s: float = 0.0
-    track: TrackParams = field(default_factory=TrackParams)
-
-    @property
-    def station_ned(self) -> FloatArray:
-        """Where the AUVDH waits: ``aft_clearance_m`` astern of the winch, at mission depth."""
-        psi = math.radians(self.vessel_heading_deg)
-        p = np.asarray(self.launch_position_ned, dtype=float) - self.aft_clearance_m * np.array(
-            [math.cos(psi), math.sin(psi), 0.0])
-        return np.array([p[0], p[1], self.mission_depth_m])
-
-
-@dataclass(frozen=True)
-class Transition:
-    """One entry of the mission's timeline."""
-
-    time: float
-    source: Phase
-    target: Phase
-    reason: str
-
-
-@dataclass(frozen=True)
-class Event:
-    """A notable input (a bad fix, a lost track): ``level`` is ``warn`` or ``info``."""
-
-    time: float
-    level: str
-    text: str
-
-
-@dataclass(frozen=True)
-class Command:
-    """What the supervisor asks for at one step."""
-
-    phase: Phase
-    setpoint_position: FloatArray  #: NED, m
-    setpoint_quaternion: FloatArray  #: [w, x, y, z] body -> NED
-    new_setpoint: bool  #: the setpoint changed enough to send (re-plan)
-    hoop_deploy: bool
-    attempt: int
+__all__ = ["Command", "Event", "Phase", "RecoverySupervisor", "SupervisorParams", "Transition"]
 
 
 def _wrap(angle: float) -> float:
@@ -226,37 +138,24 @@ class RecoverySupervisor:
             line = LineEstimate(line.point, -line.direction, line.covariance, line.count)
         return line
 
+    def _known_current(self) -> FloatArray | None:
+        c = self._current
+        if c is None or float(np.hypot(c[0], c[1])) < self.params.min_current:
+            return None
+        return c
+
     def holding(self, yaw: float) -> float:
         """Current the AUVDH holds (m/s, :attr:`SupervisorParams.holding_polar`) at heading
         ``yaw`` in the known current's direction; NaN without a polar or a current."""
-        c, polar = self._current, self.params.holding_polar
-        if c is None or not polar or float(np.hypot(c[0], c[1])) < self.params.min_current:
-            return math.nan
-        relative = abs(math.degrees(_wrap(math.atan2(c[1], c[0]) - yaw)))
-        table = np.asarray(polar, dtype=float)
-        return float(np.interp(relative, table[:, 0], table[:, 1]))
+        return heading.holding(self.params.holding_polar, self._known_current(), yaw)
 
     def heading_bias(self, facing_yaw: float) -> float:
-        """Turn (rad) off the facing heading, within half the hoop's heading bound, to
-        where the AUVDH holds the most of the known current (0 without one).
-
-        The other half of the bound is left to the AUV's own heading error and the
-        path's (known to 3 sigma within a third of the bound, :meth:`path_line`).
-        Among equal holdings the smallest turn. Only when the current takes more than
-        half the thrust facing the path (drag grows with the square of the speed:
-        ``(|c| / holding)^2 > 1/2``): with more than half left for the manoeuvre the
-        turn would spend misalignment margin for nothing. The ring is one-way (it sits ahead of
-        the bow inside the frame's outline, so an AUV from astern would meet the
-        frame first): turning the AUVDH round to take the hoop the other way is not
-        an option.
-        """
-        held, c = self.holding(facing_yaw), self._current
-        if math.isnan(held) or c is None or float(np.hypot(c[0], c[1])) ** 2 <= 0.5 * held**2:
-            return 0.0
-        half = 0.5 * math.degrees(self.hoop.max_heading_misalignment)
-        turns = sorted(np.arange(-half, half + 1e-9, 0.5), key=abs)
-        best = max(turns, key=lambda d: self.holding(facing_yaw + math.radians(d)))
-        return math.radians(float(best))
+        """Turn (rad) off the facing heading, within half the hoop's heading bound
+        (:func:`auv_control.recovery.heading.heading_bias`). The other half of the bound
+        is left to the AUV's own heading error and the path's (known to 3 sigma within
+        a third of the bound, :meth:`path_line`)."""
+        return heading.heading_bias(self.params.holding_polar, self._known_current(),
+                                    facing_yaw, 0.5 * self.hoop.max_heading_misalignment)
 
     def aligned_pose(self, track: TrackState) -> tuple[FloatArray, float]:
         """Host CG position and heading that put the hoop on the AUV's line, facing it.
@@ -403,23 +302,14 @@ class RecoverySupervisor:
                                        f"arrival in {to_go / max(speed, 1e-9):.1f} s")
 
     def waiting_turn(self, facing_yaw: float) -> float:
-        """Heading while the AUV is still far: ``facing_yaw`` if that holds the known
-        current (:meth:`holding`), else the heading within 90 deg of it where the
-        AUVDH holds most (the smallest turn among equals).
-
-        Facing the path with the current near broadside it drifts across the line
-        at whatever its thrusters fall short by, for as long as it faces; waiting
-        where it holds and turning ``face_lead_s`` before the arrival keeps that
-        drift to the last seconds. The CG stays where facing puts the hoop on the
-        line, so the turn about it brings the hoop there.
-        """
-        c = self._current
-        held = self.holding(facing_yaw)
-        if math.isnan(held) or c is None or held >= float(np.hypot(c[0], c[1])):
-            return facing_yaw
-        turns = sorted(np.arange(-90.0, 90.5, 1.0), key=abs)
-        best = max(turns, key=lambda d: self.holding(facing_yaw + math.radians(d)))
-        return _wrap(facing_yaw + math.radians(float(best)))
+        """Heading while the AUV is still far (:func:`auv_control.recovery.heading.
+        waiting_turn`): facing the path with the current near broadside, the AUVDH
+        drifts across the line at whatever its thrusters fall short by, for as long as
+        it faces; waiting where it holds and turning ``face_lead_s`` before the arrival
+        keeps that drift to the last seconds. The CG stays where facing puts the hoop on
+        the line, so the turn about it brings the hoop there."""
+        return heading.waiting_turn(self.params.holding_polar, self._known_current(),
+                                    facing_yaw)
 
     def _settled(self, track: TrackState, host_p: FloatArray,
                  centre: FloatArray) -> tuple[FloatArray, float] | None:
