@@ -9,7 +9,9 @@ A thin adapter around :class:`auv_control.recovery.RecoverySupervisor`:
   position >= 0.5 reports the AUV inside the hoop;
 * ``current/estimate`` (geometry_msgs/TwistWithCovarianceStamped in ``map``, optional:
   the EKF's, when it estimates the current): while it waits the AUVDH keeps its bow
-  into it, where it holds the most;
+  into it, where it holds the most; with ``holding_heading`` (default) it also sets
+  the aligned heading by the vehicle's holding polar
+  (:mod:`auv_control.recovery.heading`, computed at start, about 2 s);
 * every ``period`` s (node clock, sim-time aware) the machine steps and publishes
   ``setpoint`` (geometry_msgs/PoseStamped in ``map``, when it moved), ``hoop/command``
   (std_msgs/Bool: deploy), ``recovery/state`` (std_msgs/String: the phase, latched) and
@@ -30,7 +32,7 @@ from rclpy.node import Node
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Bool, String
 
-from auv_control.recovery import Phase, RecoverySupervisor, SupervisorParams
+from auv_control.recovery import Phase, RecoverySupervisor, SupervisorParams, heading
 from auv_dynamics.hoop import hoop_geometry
 from auv_dynamics.model import POSITION, QUATERNION
 from auv_dynamics.ros import convert
@@ -58,12 +60,17 @@ class RecoveryNode(Node):
                                                   low=0.0, high=1000.0)),
             ("mission_depth_m", 5.0, _descriptor("mission depth [m]", low=0.0, high=1000.0)),
             ("period", 0.1, _descriptor("supervisor step period [s]", low=0.001, high=10.0)),
+            ("holding_heading", True, _descriptor(
+                "choose the heading by the vehicle's holding polar (a bias within the "
+                "misalignment bound; wait where it holds, face late, beyond its holding)")),
         ])
         vehicle = load_vehicle(p["vehicle"])
+        polar, lead = ((heading.vehicle_polar(vehicle), heading.face_lead(vehicle))
+                       if p["holding_heading"] else ((), 0.0))
         params = SupervisorParams(
             launch_position_ned=tuple(float(v) for v in p["launch_position_ned"]),
             vessel_heading_deg=p["vessel_heading_deg"], aft_clearance_m=p["aft_clearance_m"],
-            mission_depth_m=p["mission_depth_m"])
+            mission_depth_m=p["mission_depth_m"], holding_polar=polar, face_lead_s=lead)
         self.supervisor = RecoverySupervisor(params, hoop_geometry(vehicle.hoop, vehicle.source))
         self.diag = Diagnostics(self)
         self.pose: tuple[Any, Any] | None = None

@@ -18,6 +18,9 @@ at rest, level, by the current's direction off its bow (paper 001's AUVDH:
 The ring is one-way: it sits ahead of the bow inside the frame's outline, so
 an AUV from astern would meet the frame first. Turning the AUVDH round to take
 the hoop the other way is not an option.
+
+:func:`vehicle_polar` and :func:`face_lead` give a vehicle's polar and the
+lead of the final turn, from its model and limits.
 """
 
 from __future__ import annotations
@@ -28,7 +31,30 @@ from collections.abc import Sequence
 import numpy as np
 from numpy.typing import ArrayLike
 
+from auv_control.capability import holdable_polar
+from auv_control.trajectories import Pose
+from auv_control.trajectories.goto import minimum_duration
+from auv_dynamics import quaternion as quat
+from auv_dynamics.vehicle import Vehicle
+
 Polar = Sequence[tuple[float, float]]
+
+
+def vehicle_polar(vehicle: Vehicle, step_deg: float = 2.5) -> tuple[tuple[float, float], ...]:
+    """The vehicle's holdable current by the direction it flows (0..180 deg from the bow,
+    :func:`auv_control.capability.holdable_polar`; about 2 s for the AUVDH)."""
+    directions = np.arange(0.0, 180.0 + step_deg / 2, step_deg)
+    speeds = holdable_polar(vehicle, directions)
+    return tuple((float(d), float(v)) for d, v in zip(directions, speeds, strict=True))
+
+
+def face_lead(vehicle: Vehicle) -> float:
+    """s before the arrival to turn to face the path: twice the shortest quarter turn
+    within the vehicle's limits (:func:`auv_control.trajectories.goto.minimum_duration`),
+    the turn and as long again for the position loop to settle after it."""
+    return 2.0 * minimum_duration(Pose(np.zeros(3), quat.IDENTITY),
+                                  Pose(np.zeros(3), quat.from_euler(0.0, 0.0, math.pi / 2)),
+                                  vehicle.limits)
 
 
 def _wrap(angle: float) -> float:

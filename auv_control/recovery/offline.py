@@ -31,9 +31,9 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from auv_control.capability import holdable_polar
 from auv_control.closed_loop import ClosedLoop, Recording, SimConfig
 from auv_control.recovery.cases import DrawnCase, RecoveryCase
+from auv_control.recovery.heading import face_lead, vehicle_polar
 from auv_control.recovery.supervisor import (
     Event,
     Phase,
@@ -42,8 +42,7 @@ from auv_control.recovery.supervisor import (
     Transition,
 )
 from auv_control.reference import ReferenceSample, Trajectory
-from auv_control.trajectories import Hold, Pose, goto_from, pose_from_yaw, transit
-from auv_control.trajectories.goto import minimum_duration
+from auv_control.trajectories import Hold, goto_from, pose_from_yaw, transit
 from auv_dynamics import quaternion as quat
 from auv_dynamics.hoop import CaptureJudge, HoopActuator, Passage, hoop_geometry
 from auv_dynamics.model import make_state
@@ -103,22 +102,10 @@ def _loop(vehicle: Vehicle, controller: str, nav: str, trajectory: Trajectory, x
 
 
 @functools.lru_cache(maxsize=4)
-def holding_polar(vehicle: str = HOST_VEHICLE, step_deg: float = 2.5
-                  ) -> tuple[tuple[float, float], ...]:
-    """The vehicle's holdable current by the direction it flows (0..180 deg from the bow),
-    :func:`auv_control.capability.holdable_polar`; computed once per process (about 2 s)."""
-    directions = np.arange(0.0, 180.0 + step_deg / 2, step_deg)
-    speeds = holdable_polar(load_vehicle(vehicle), directions)
-    return tuple((float(d), float(v)) for d, v in zip(directions, speeds, strict=True))
-
-
-def face_lead(vehicle: Vehicle) -> float:
-    """s before the arrival to turn to face the path: twice the shortest quarter turn
-    within the vehicle's limits (:func:`auv_control.trajectories.goto.minimum_duration`),
-    the turn and as long again for the position loop to settle after it."""
-    return 2.0 * minimum_duration(Pose(np.zeros(3), quat.IDENTITY),
-                                  Pose(np.zeros(3), quat.from_euler(0.0, 0.0, math.pi / 2)),
-                                  vehicle.limits)
+def holding_polar(vehicle: str = HOST_VEHICLE) -> tuple[tuple[float, float], ...]:
+    """:func:`auv_control.recovery.heading.vehicle_polar` of a shipped vehicle, once per
+    process."""
+    return vehicle_polar(load_vehicle(vehicle))
 
 
 def supervisor_params(case: RecoveryCase) -> SupervisorParams:
