@@ -11,8 +11,8 @@ straight line towards that station heading north (head-on into the hoop) at
 * ``recovery_c``: both (Fig. 12 c).
 
 The current flows at 45 deg across the approach (from the AUVDH's bow
-quarter, where it holds the most: about 1.19 m/s, ``python -m
-auv_control.capability``) at 0.5, 1.0 or 1.5 m/s. A seed draws the jitter:
+quarter while it faces the AUV: it holds about 1.15 m/s there, 1.24 m/s at
+37.5 deg off the bow, ``auv_control.capability``) at 0.5, 1.0 or 1.5 m/s. A seed draws the jitter:
 the current direction within +-30 deg, the AUV's heading, sway and start
 distance within their ranges, and every noise source (USBL, navigation).
 """
