@@ -70,3 +70,27 @@ def test_angle_lines_count_captures_per_bin_of_the_current_angle() -> None:
     assert lines[0] == "| current (m/s) | 15-30 deg | 30-60 deg | 60-75 deg |"
     assert lines[2] == "| 1.0 | 2 of 3 | 2 of 2 | 0 of 2 |"
     assert "Captures by the current's angle" in "\n".join(document_lines(rows))
+
+
+def test_seed_major_order_holds_the_same_runs_seed_by_seed() -> None:
+    plain = specs(["recovery_a", "recovery_b"], [0.5, 1.0], 3)
+    major = specs(["recovery_a", "recovery_b"], [0.5, 1.0], 3, seed_major=True)
+    assert sorted(plain, key=repr) == sorted(major, key=repr)
+    assert [r.seed for r in major] == [0] * 4 + [1] * 4 + [2] * 4
+    # any prefix of whole seeds covers every case and current alike
+    first = {(r.case, r.current_speed) for r in major[:4]}
+    assert len(first) == 4
+
+
+def test_command_line_appends_each_row_as_it_is_done(tmp_path, capsys) -> None:
+    import json
+
+    from auv_control.recovery.monte_carlo import main
+
+    stream = tmp_path / "rows.jsonl"
+    assert main(["--case", "recovery_b", "--current", "0.5", "--seeds", "1", "--workers", "1",
+                 "--seed-major", "--rows-jsonl", str(stream)]) == 0
+    rows = [json.loads(line) for line in stream.read_text().splitlines()]
+    assert [(r["case"], r["current_speed"], r["seed"]) for r in rows] == [("recovery_b", 0.5, 0)]
+    assert rows[0]["rate_hz"] == 20.0 and "current_across_deg" in rows[0]
+    assert "| recovery_b | 0.5 | 1 |" in capsys.readouterr().out

@@ -55,10 +55,15 @@ def run_one(spec: RunSpec) -> dict[str, Any]:
 
 
 def specs(cases: Sequence[str], currents: Sequence[float], seeds: int, *, first_seed: int = 0,
-          rate_hz: float = MC_RATE_HZ) -> list[RunSpec]:
-    """Every (case, current, seed) combination."""
+          rate_hz: float = MC_RATE_HZ, seed_major: bool = False) -> list[RunSpec]:
+    """Every (case, current, seed) combination; ``seed_major``: seed by seed (every case
+    and current of a seed together), so that a run cut short covers them all alike."""
+    seed_range = range(first_seed, first_seed + seeds)
+    if seed_major:
+        return [RunSpec(c, float(v), s, rate_hz) for s in seed_range for v in currents
+                for c in cases]
     return [RunSpec(c, float(v), s, rate_hz) for v in currents for c in cases
-            for s in range(first_seed, first_seed + seeds)]
+            for s in seed_range]
 
 
 def run_all(runs: Sequence[RunSpec], *, workers: int = 1,
@@ -189,14 +194,21 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--rate", type=float, default=MC_RATE_HZ, help="loop rate, Hz")
     parser.add_argument("--workers", type=int, default=2, help="processes")
     parser.add_argument("--out", type=Path, help="write the rows here (JSON)")
+    parser.add_argument("--seed-major", action="store_true",
+                        help="run seed by seed (a run cut short covers every case alike)")
+    parser.add_argument("--rows-jsonl", type=Path,
+                        help="append each row here (JSON lines) as soon as it is done")
     args = parser.parse_args(argv)
     if args.seeds < 1 or args.workers < 1 or args.rate <= 0:
         parser.error("--seeds, --workers and --rate must be positive")
     runs = specs(args.case or case_names(), args.current or CURRENT_SPEEDS, args.seeds,
-                 first_seed=args.first_seed, rate_hz=args.rate)
+                 first_seed=args.first_seed, rate_hz=args.rate, seed_major=args.seed_major)
     start = time.perf_counter()
 
     def progress(done: int, total: int, row: dict[str, Any]) -> None:
+        if args.rows_jsonl is not None:
+            with args.rows_jsonl.open("a") as stream:
+                stream.write(json.dumps({**row, "rate_hz": args.rate}, default=float) + "\n")
         print(f"[{done}/{total}] {row['case']} {row['current_speed']:.1f} m/s seed "
               f"{row['seed']}: {'captured' if row['captured'] else row['failure']} "
               f"({row['wall_time_s']:.1f} s)", file=sys.stderr, flush=True)
