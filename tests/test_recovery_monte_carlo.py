@@ -94,3 +94,8 @@ def test_command_line_appends_each_row_as_it_is_done(tmp_path, capsys) -> None:
     assert [(r["case"], r["current_speed"], r["seed"]) for r in rows] == [("recovery_b", 0.5, 0)]
     assert rows[0]["rate_hz"] == 20.0 and "current_across_deg" in rows[0]
     assert "| recovery_b | 0.5 | 1 |" in capsys.readouterr().out
+
+
+def test_a_group_without_captures_has_no_medians() -> None:
+    rows = [_row("recovery_c", 1.5, s, False, "no passage (ended in ascend)") for s in range(3)]
+    assert markdown_table(rows)[2].endswith("| 0 | - | - | - |")

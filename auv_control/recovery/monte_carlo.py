@@ -112,6 +112,10 @@ def _median(values: list[float]) -> float:
     return finite[mid] if len(finite) % 2 else 0.5 * (finite[mid - 1] + finite[mid])
 
 
+def _cell(value: float, digits: int) -> str:
+    return f"{value:.{digits}f}" if math.isfinite(value) else "-"
+
+
 def markdown_table(rows: Iterable[dict[str, Any]]) -> list[str]:
     """The capture-rate table: one line per case and current."""
     lines = ["| case | current (m/s) | runs | captured | rate | 95 % interval | 2nd attempt "
@@ -125,9 +129,9 @@ def markdown_table(rows: Iterable[dict[str, Any]]) -> list[str]:
         lines.append(
             f"| {case} | {current:.1f} | {n} | {len(hits)} | {100 * len(hits) / n:.0f} % | "
             f"{100 * low:.0f}-{100 * high:.0f} % | {second} | "
-            f"{_median([r['lateral_offset_m'] for r in hits]):.3f} | "
-            f"{_median([abs(r['heading_misalignment_deg']) for r in hits]):.1f} | "
-            f"{_median([r['hoop_margin_s'] for r in hits]):.1f} |")
+            f"{_cell(_median([r['lateral_offset_m'] for r in hits]), 3)} | "
+            f"{_cell(_median([abs(r['heading_misalignment_deg']) for r in hits]), 1)} | "
+            f"{_cell(_median([r['hoop_margin_s'] for r in hits]), 1)} |")
     return lines
 
 
