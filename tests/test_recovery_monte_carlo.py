@@ -8,6 +8,7 @@ import pytest
 from scipy.stats import binomtest
 
 from auv_control.recovery.monte_carlo import (
+    angle_lines,
     document_lines,
     failure_modes,
     markdown_table,
@@ -57,3 +58,44 @@ def test_table_and_failure_modes() -> None:
     doc = document_lines(rows, wall_time_s=12.0, workers=2)
     assert doc[0].startswith("### Recovery capture rate")
     assert any("Wall time 12 s over 2" in line for line in doc)
+
+
+def test_angle_lines_count_captures_per_bin_of_the_current_angle() -> None:
+    angles = [16.0, 29.9, 30.0, 59.0, 60.0, 75.0, -20.0]
+    captured = [True, False, True, True, False, False, True]
+    rows = [{**_row("recovery_b", 1.0, k, c), "current_across_deg": a}
+            for k, (a, c) in enumerate(zip(angles, captured, strict=True))]
+    rows.append(_row("recovery_b", 1.0, 99, True))  # an old row without the angle: left out
+    lines = angle_lines(rows)
+    assert lines[0] == "| current (m/s) | 15-30 deg | 30-60 deg | 60-75 deg |"
+    assert lines[2] == "| 1.0 | 2 of 3 | 2 of 2 | 0 of 2 |"
+    assert "Captures by the current's angle" in "\n".join(document_lines(rows))
+
+
+def test_seed_major_order_holds_the_same_runs_seed_by_seed() -> None:
+    plain = specs(["recovery_a", "recovery_b"], [0.5, 1.0], 3)
+    major = specs(["recovery_a", "recovery_b"], [0.5, 1.0], 3, seed_major=True)
+    assert sorted(plain, key=repr) == sorted(major, key=repr)
+    assert [r.seed for r in major] == [0] * 4 + [1] * 4 + [2] * 4
+    # any prefix of whole seeds covers every case and current alike
+    first = {(r.case, r.current_speed) for r in major[:4]}
+    assert len(first) == 4
+
+
+def test_command_line_appends_each_row_as_it_is_done(tmp_path, capsys) -> None:
+    import json
+
+    from auv_control.recovery.monte_carlo import main
+
+    stream = tmp_path / "rows.jsonl"
+    assert main(["--case", "recovery_b", "--current", "0.5", "--seeds", "1", "--workers", "1",
+                 "--seed-major", "--rows-jsonl", str(stream)]) == 0
+    rows = [json.loads(line) for line in stream.read_text().splitlines()]
+    assert [(r["case"], r["current_speed"], r["seed"]) for r in rows] == [("recovery_b", 0.5, 0)]
+    assert rows[0]["rate_hz"] == 20.0 and "current_across_deg" in rows[0]
+    assert "| recovery_b | 0.5 | 1 |" in capsys.readouterr().out
+
+
+def test_a_group_without_captures_has_no_medians() -> None:
+    rows = [_row("recovery_c", 1.5, s, False, "no passage (ended in ascend)") for s in range(3)]
+    assert markdown_table(rows)[2].endswith("| 0 | - | - | - |")

@@ -205,3 +205,142 @@ def test_setpoints_are_sent_only_when_they_change() -> None:
         world.run(world.t + DT)
         sent.append(world.sup._command().new_setpoint)  # the same setpoint again
     assert not any(sent)
+
+
+def test_noisy_fixes_move_the_aligned_setpoint_rarely_and_onto_the_line() -> None:
+    # USBL-like noise: 0.5 deg across the beam, so the error grows with range
+    rng = np.random.default_rng(11)
+    yaw = math.radians(15.0)
+    u = np.array([math.cos(yaw), math.sin(yaw), 0.0])
+    n = np.array([-u[1], u[0], 0.0])
+    start = STATION + 2.0 * n - 80.0 * u
+    sup = RecoverySupervisor(PARAMS, HOOP)
+    host_p, host_q = np.array([0.0, 0.0, 0.5]), quat.from_euler(0.0, 0.0, 0.0)
+    moves, fixes, t = [], 0, 0.0
+    while t < 95.0:
+        auv = start + 0.8 * u * t
+        if abs(t - round(t)) < 1e-9:
+            sigma = max(0.1, math.radians(0.5) * float(np.linalg.norm(auv - host_p)))
+            rel = quat.rotation_matrix(host_q).T @ (auv - host_p + rng.normal(0.0, sigma, 3))
+            sup.fix(t, rel, sigma**2 * np.eye(3), host_p, host_q)
+            fixes += sup.phase in (Phase.ALIGN, Phase.CAPTURE)
+        cmd = sup.step(t, host_p, host_q)
+        if cmd.new_setpoint and cmd.phase in (Phase.ALIGN, Phase.CAPTURE):
+            moves.append(t)
+        host_p, host_q = cmd.setpoint_position, cmd.setpoint_quaternion
+        t += DT
+    assert sup.phase is Phase.CAPTURE
+    # a sway on news of the path, not on every fix
+    assert 1 <= len(moves) < fixes / 4
+    centre = HOOP.centre_ned(host_p, host_q)
+    off = centre - STATION - 2.0 * n
+    assert abs(float(off @ n)) < HOOP.capture_radius
+    heading = quat.rotation_matrix(host_q) @ np.asarray(HOOP.entry_direction)
+    assert math.degrees(math.acos(float(heading @ u))) < 3.0
+
+
+def _confirmed_supervisor(params: SupervisorParams, yaw_travel: float) -> tuple[
+        RecoverySupervisor, np.ndarray]:
+    """A supervisor with a converged straight track through the station (exact fixes)."""
+    sup = RecoverySupervisor(params, HOOP)
+    u = np.array([math.cos(yaw_travel), math.sin(yaw_travel), 0.0])
+    start = STATION - 40.0 * u
+    for k in range(20):
+        sup.fix(float(k), start + 0.8 * u * k - STATION, 0.01 * np.eye(3), STATION,
+                [1.0, 0, 0, 0])
+    return sup, u
+
+
+def test_heading_bias_turns_towards_the_best_holding_within_half_the_bound() -> None:
+    # a polar whose best direction is the current flowing 140 deg from the bow (from 40 deg
+    # off it); the current here flows at 10 deg across the path, so from 10 deg off the bow
+    polar = tuple((float(d), 1.0 + 0.3 * math.cos(math.radians(d - 140.0)))
+                  for d in np.arange(0.0, 181.0, 2.5))
+    params = SupervisorParams(holding_polar=polar)
+    sup, u = _confirmed_supervisor(params, 0.0)
+    current = 1.0 * np.array([math.cos(math.radians(10.0)), math.sin(math.radians(10.0)), 0])
+    sup.step(19.0, STATION, quat.from_euler(0, 0, math.pi), current_ned=current)
+    track = sup.tracker.predict(19.0)
+    _, yaw = sup.aligned_pose(track)
+    facing = HOOP.host_yaw_facing(0.0)
+    bias = math.degrees(_wrapped(yaw - facing))
+    half = 0.5 * math.degrees(HOOP.max_heading_misalignment)
+    # the best (30 deg more) lies beyond half the bound: the turn stops at the limit, on the
+    # side that brings the current nearer 40 deg off the bow
+    assert abs(bias) == pytest.approx(half)
+    assert sup.holding(yaw) > sup.holding(facing) > sup.holding(facing - math.radians(bias))
+    # no polar, or no current: no bias
+    plain, _ = _confirmed_supervisor(PARAMS, 0.0)
+    plain.step(19.0, STATION, quat.from_euler(0, 0, math.pi), current_ned=current)
+    assert plain.aligned_pose(plain.tracker.predict(19.0))[1] == pytest.approx(facing)
+    still, _ = _confirmed_supervisor(params, 0.0)
+    assert still.heading_bias(facing) == 0.0
+
+
+def _wrapped(angle: float) -> float:
+    return (angle + math.pi) % (2.0 * math.pi) - math.pi
+
+
+def test_a_push_along_the_path_moves_the_setpoint_along_it_not_across() -> None:
+    world = World(STATION + np.array([-80.0, 1.5, 0.0]), [0.8, 0.0, 0.0])
+    world.run(60.0)
+    assert world.sup.phase in (Phase.ALIGN, Phase.CAPTURE)
+    held = world.sup.setpoint_position.copy()
+    # the current pushes the AUVDH 3 m down the path (north, the AUV's way)
+    world.host_p = held + np.array([3.0, 0.0, 0.0])
+    cmd = world.sup.step(world.t, world.host_p, world.host_q)
+    assert cmd.new_setpoint
+    np.testing.assert_allclose(cmd.setpoint_position[:2], world.host_p[:2], atol=0.05)
+    # a push smaller than the tolerance leaves the setpoint where it was
+    world.host_p = cmd.setpoint_position + np.array([0.5, 0.0, 0.0])
+    again = world.sup.step(world.t + DT, world.host_p, world.host_q)
+    np.testing.assert_allclose(again.setpoint_position, cmd.setpoint_position)
+
+
+def test_beyond_its_holding_facing_it_waits_where_it_holds_and_faces_late() -> None:
+    # the AUVDH's own polar; a 1.0 m/s current flowing 70 deg across the path (north)
+    from auv_control.recovery.offline import holding_polar
+
+    params = SupervisorParams(holding_polar=holding_polar("auvdh"), face_lead_s=20.0)
+    current = np.array([math.cos(math.radians(70.0)), math.sin(math.radians(70.0)), 0.0])
+    world = World(STATION + np.array([-80.0, 1.0, 0.0]), [0.8, 0.0, 0.0], params)
+    facing = HOOP.host_yaw_facing(0.0)
+    yaws, arrival = [], []
+    while world.t < 115.0:
+        t = world.t
+        rel = quat.rotation_matrix(world.host_q).T @ (world.auv(t) - world.host_p)
+        if abs(t - round(t)) < 1e-9:
+            world.sup.fix(t, rel, 0.01 * np.eye(3), world.host_p, world.host_q)
+        cmd = world.sup.step(t, world.host_p, world.host_q, current_ned=current)
+        world.host_p, world.host_q = cmd.setpoint_position, cmd.setpoint_quaternion
+        if cmd.phase in (Phase.ALIGN, Phase.CAPTURE):
+            yaws.append(quat.to_euler(cmd.setpoint_quaternion)[2])
+            centre = HOOP.centre_ned(world.host_p, world.host_q)
+            arrival.append((centre[0] - world.auv(t)[0]) / 0.8)
+        world.t += DT
+    sup = world.sup
+    assert sup.holding(facing) < 1.0  # facing the path it cannot hold this current
+    yaws, arrival = np.array(yaws), np.array(arrival)
+    far, near = arrival > 25.0, (arrival < 15.0) & (arrival > 0.0)
+    wait = yaws[far][-1]
+    turn = abs(math.degrees(_wrapped(wait - facing)))
+    assert 5.0 < turn <= 90.0
+    assert sup.holding(wait) >= 1.0  # it waits where it holds the current
+    # late in the approach it faces the path (within the heading bias)
+    half = 0.5 * HOOP.max_heading_misalignment
+    assert np.all(np.abs([_wrapped(y - facing) for y in yaws[near]]) <= half + 1e-9)
+
+
+def test_no_heading_bias_while_the_current_takes_less_than_half_the_thrust() -> None:
+    polar = tuple((float(d), 1.0 + 0.3 * math.cos(math.radians(d - 140.0)))
+                  for d in np.arange(0.0, 181.0, 2.5))
+    sup, _ = _confirmed_supervisor(SupervisorParams(holding_polar=polar), 0.0)
+    facing = HOOP.host_yaw_facing(0.0)
+    direction = np.array([math.cos(math.radians(10.0)), math.sin(math.radians(10.0)), 0.0])
+    held = None
+    for speed, biased in ((0.5, False), (1.0, True)):
+        sup.step(19.0, STATION, quat.from_euler(0, 0, math.pi), current_ned=speed * direction)
+        held = sup.holding(facing)
+        # drag ~ speed^2: the share of the thrust the current takes facing the path
+        assert ((speed / held) ** 2 > 0.5) is biased
+        assert (sup.heading_bias(facing) != 0.0) is biased

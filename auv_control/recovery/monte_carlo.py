@@ -48,15 +48,22 @@ def run_one(spec: RunSpec) -> dict[str, Any]:
     """The metrics row of one run (top level, so worker processes can import it)."""
     result = simulate(make_case(spec.case, current_speed=spec.current_speed, seed=spec.seed,
                                 rate_hz=spec.rate_hz))
+    drawn = result.drawn
     return {"case": spec.case, "current_speed": spec.current_speed, "seed": spec.seed,
+            "current_across_deg": drawn.current_direction_deg - drawn.approach_heading_deg,
             **result.metrics}
 
 
 def specs(cases: Sequence[str], currents: Sequence[float], seeds: int, *, first_seed: int = 0,
-          rate_hz: float = MC_RATE_HZ) -> list[RunSpec]:
-    """Every (case, current, seed) combination."""
+          rate_hz: float = MC_RATE_HZ, seed_major: bool = False) -> list[RunSpec]:
+    """Every (case, current, seed) combination; ``seed_major``: seed by seed (every case
+    and current of a seed together), so that a run cut short covers them all alike."""
+    seed_range = range(first_seed, first_seed + seeds)
+    if seed_major:
+        return [RunSpec(c, float(v), s, rate_hz) for s in seed_range for v in currents
+                for c in cases]
     return [RunSpec(c, float(v), s, rate_hz) for v in currents for c in cases
-            for s in range(first_seed, first_seed + seeds)]
+            for s in seed_range]
 
 
 def run_all(runs: Sequence[RunSpec], *, workers: int = 1,
@@ -105,6 +112,10 @@ def _median(values: list[float]) -> float:
     return finite[mid] if len(finite) % 2 else 0.5 * (finite[mid - 1] + finite[mid])
 
 
+def _cell(value: float, digits: int) -> str:
+    return f"{value:.{digits}f}" if math.isfinite(value) else "-"
+
+
 def markdown_table(rows: Iterable[dict[str, Any]]) -> list[str]:
     """The capture-rate table: one line per case and current."""
     lines = ["| case | current (m/s) | runs | captured | rate | 95 % interval | 2nd attempt "
@@ -118,9 +129,9 @@ def markdown_table(rows: Iterable[dict[str, Any]]) -> list[str]:
         lines.append(
             f"| {case} | {current:.1f} | {n} | {len(hits)} | {100 * len(hits) / n:.0f} % | "
             f"{100 * low:.0f}-{100 * high:.0f} % | {second} | "
-            f"{_median([r['lateral_offset_m'] for r in hits]):.3f} | "
-            f"{_median([abs(r['heading_misalignment_deg']) for r in hits]):.1f} | "
-            f"{_median([r['hoop_margin_s'] for r in hits]):.1f} |")
+            f"{_cell(_median([r['lateral_offset_m'] for r in hits]), 3)} | "
+            f"{_cell(_median([abs(r['heading_misalignment_deg']) for r in hits]), 1)} | "
+            f"{_cell(_median([r['hoop_margin_s'] for r in hits]), 1)} |")
     return lines
 
 
@@ -135,6 +146,30 @@ def failure_modes(rows: Iterable[dict[str, Any]]) -> list[str]:
     return lines or ["- none"]
 
 
+#: Bins (deg) of the current's angle across the approach, for :func:`angle_lines`.
+ANGLE_BINS = ((15.0, 30.0), (30.0, 60.0), (60.0, 75.0))
+
+
+def angle_lines(rows: Iterable[dict[str, Any]]) -> list[str]:
+    """Captures by the current's angle across the approach (the angle off the AUVDH's bow
+    while it faces the path), per current speed: where its holding runs out."""
+    lines = ["| current (m/s) | " + " | ".join(f"{lo:.0f}-{hi:.0f} deg" for lo, hi in ANGLE_BINS)
+             + " |", "|---|" + "---|" * len(ANGLE_BINS)]
+    by_speed: dict[float, list[dict[str, Any]]] = {}
+    for row in rows:
+        if "current_across_deg" in row:
+            by_speed.setdefault(float(row["current_speed"]), []).append(row)
+    for speed, group in sorted(by_speed.items()):
+        cells = []
+        for k, (lo, hi) in enumerate(ANGLE_BINS):
+            last = k == len(ANGLE_BINS) - 1  # the last bin holds its upper edge
+            inside = [r for r in group if lo <= abs(r["current_across_deg"]) < hi
+                      or (last and abs(r["current_across_deg"]) == hi)]
+            cells.append(f"{sum(bool(r['captured']) for r in inside)} of {len(inside)}")
+        lines.append(f"| {speed:.1f} | " + " | ".join(cells) + " |")
+    return lines
+
+
 def document_lines(rows: Sequence[dict[str, Any]], *, wall_time_s: float | None = None,
                    workers: int = 1) -> list[str]:
     """The Monte Carlo section of a report: the table, the failure modes, how it ran."""
@@ -145,6 +180,7 @@ def document_lines(rows: Sequence[dict[str, Any]], *, wall_time_s: float | None 
              f"{rate[0]:g} Hz; the current's direction drawn within +-30 deg of 45 deg across "
              "the approach, the AUV's heading, sway and start jittered.", ""]
     lines += markdown_table(rows) + ["", "Failure modes:", ""] + failure_modes(rows)
+    lines += ["", "Captures by the current's angle across the approach:", ""] + angle_lines(rows)
     if wall_time_s is not None:
         lines += ["", f"Wall time {wall_time_s:.0f} s over {workers} process(es)."]
     return lines
@@ -162,14 +198,21 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--rate", type=float, default=MC_RATE_HZ, help="loop rate, Hz")
     parser.add_argument("--workers", type=int, default=2, help="processes")
     parser.add_argument("--out", type=Path, help="write the rows here (JSON)")
+    parser.add_argument("--seed-major", action="store_true",
+                        help="run seed by seed (a run cut short covers every case alike)")
+    parser.add_argument("--rows-jsonl", type=Path,
+                        help="append each row here (JSON lines) as soon as it is done")
     args = parser.parse_args(argv)
     if args.seeds < 1 or args.workers < 1 or args.rate <= 0:
         parser.error("--seeds, --workers and --rate must be positive")
     runs = specs(args.case or case_names(), args.current or CURRENT_SPEEDS, args.seeds,
-                 first_seed=args.first_seed, rate_hz=args.rate)
+                 first_seed=args.first_seed, rate_hz=args.rate, seed_major=args.seed_major)
     start = time.perf_counter()
 
     def progress(done: int, total: int, row: dict[str, Any]) -> None:
+        if args.rows_jsonl is not None:
+            with args.rows_jsonl.open("a") as stream:
+                stream.write(json.dumps({**row, "rate_hz": args.rate}, default=float) + "\n")
         print(f"[{done}/{total}] {row['case']} {row['current_speed']:.1f} m/s seed "
               f"{row['seed']}: {'captured' if row['captured'] else row['failure']} "
               f"({row['wall_time_s']:.1f} s)", file=sys.stderr, flush=True)

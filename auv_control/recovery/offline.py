@@ -21,6 +21,7 @@ Same case and seed, same bits.
 
 from __future__ import annotations
 
+import functools
 import math
 import time
 from collections.abc import Callable
@@ -32,6 +33,7 @@ from numpy.typing import NDArray
 
 from auv_control.closed_loop import ClosedLoop, Recording, SimConfig
 from auv_control.recovery.cases import DrawnCase, RecoveryCase
+from auv_control.recovery.heading import face_lead, vehicle_polar
 from auv_control.recovery.supervisor import (
     Event,
     Phase,
@@ -99,12 +101,21 @@ def _loop(vehicle: Vehicle, controller: str, nav: str, trajectory: Trajectory, x
     return ClosedLoop.build(config, vehicle, trajectory, x0)
 
 
+@functools.lru_cache(maxsize=4)
+def holding_polar(vehicle: str = HOST_VEHICLE) -> tuple[tuple[float, float], ...]:
+    """:func:`auv_control.recovery.heading.vehicle_polar` of a shipped vehicle, once per
+    process."""
+    return vehicle_polar(load_vehicle(vehicle))
+
+
 def supervisor_params(case: RecoveryCase) -> SupervisorParams:
-    """The supervisor's settings for a case (its launch geometry)."""
+    """The supervisor's settings for a case (its launch geometry, the AUVDH's holding polar)."""
     return SupervisorParams(launch_position_ned=case.winch_ned,
                             vessel_heading_deg=case.vessel_heading_deg,
                             aft_clearance_m=case.aft_clearance_m,
-                            mission_depth_m=case.mission_depth_m)
+                            mission_depth_m=case.mission_depth_m,
+                            holding_polar=holding_polar(HOST_VEHICLE),
+                            face_lead_s=face_lead(load_vehicle(HOST_VEHICLE)))
 
 
 @dataclass

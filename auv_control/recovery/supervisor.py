@@ -26,103 +26,28 @@ AUVDH's own navigation pose (:meth:`RecoverySupervisor.step`); outputs: a
 setpoint pose (NED, ``[w, x, y, z]``) for the AUVDH's trajectory, the hoop
 command and the phase.
 
-Its length (about 410 lines): one short method per phase of the one state machine.
+Its length (about 430 lines): one short method per phase of the one state machine, and the
+alignment's geometry, which reads and keeps its state (the data is in
+:mod:`auv_control.recovery.mission`, the heading choice in :mod:`auv_control.recovery.heading`).
 """
 
 from __future__ import annotations
 
-import enum
 import math
-from dataclasses import dataclass, field
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from auv_control.recovery.track import FixVerdict, TrackEstimator, TrackParams, TrackState
+from auv_control.recovery import heading
+from auv_control.recovery.line import LineEstimate
+from auv_control.recovery.mission import Command, Event, Phase, SupervisorParams, Transition
+from auv_control.recovery.track import FixVerdict, TrackEstimator, TrackState
 from auv_dynamics import quaternion as quat
 from auv_dynamics.hoop import HoopGeometry
 
 FloatArray = NDArray[np.float64]
 
-
-class Phase(enum.Enum):
-    """Phases of the recovery mission."""
-
-    STANDBY = "standby"
-    DESCEND = "descend"
-    DETECT = "detect"
-    ALIGN = "align"
-    CAPTURE = "capture"
-    REATTEMPT = "reattempt"
-    HOLD = "hold"
-    ASCEND = "ascend"
-    DONE = "done"
-
-
-@dataclass(frozen=True)
-class SupervisorParams:
-    """The mission's settings (SI, degrees only where the name says so)."""
-
-    launch_position_ned: tuple[float, float, float] = (0.0, 0.0, 0.0)  #: winch, m
-    vessel_heading_deg: float = 0.0  #: the launch vessel's heading; its aft is behind it
-    aft_clearance_m: float = 10.0  #: m, how far astern of the winch the AUVDH waits
-    mission_depth_m: float = 5.0  #: m
-    start_time_s: float = 0.0  #: s, end of standby
-    arrival_tolerance_m: float = 1.0  #: m, station reached (horizontal and depth)
-    descend_timeout_s: float = 45.0  #: s, at depth but held off the station (a current
-    #: it cannot hold there): detect from where it is
-    deploy_range_m: float = 50.0  #: m, close the hoop at this range (paper 001)...
-    deploy_time_to_arrival_s: float = 33.0  #: s, ...or this time to arrival
-    min_closing_speed: float = 0.2  #: m/s, slower is not an approach
-    passed_margin_m: float = 2.0  #: m, AUV this far past the hoop plane: passage over
-    max_attempts: int = 2  #: paper 001: a second attempt
-    lost_fix_s: float = 8.0  #: s without a good fix in align / capture: hold
-    abort_s: float = 30.0  #: s without a good fix in hold: ascend
-    reattempt_timeout_s: float = 120.0  #: s without a new approach: ascend
-    surface_depth_m: float = 0.3  #: m, depth of the ascent's end near the winch
-    min_current: float = 0.1  #: m/s, weaker currents leave the waiting heading alone
-    setpoint_step_m: float = 0.05  #: m, smallest setpoint change worth a re-plan
-    setpoint_step_deg: float = 1.0  #: deg, the same in heading
-    track: TrackParams = field(default_factory=TrackParams)
-
-    @property
-    def station_ned(self) -> FloatArray:
-        """Where the AUVDH waits: ``aft_clearance_m`` astern of the winch, at mission depth."""
-        psi = math.radians(self.vessel_heading_deg)
-        p = np.asarray(self.launch_position_ned, dtype=float) - self.aft_clearance_m * np.array(
-            [math.cos(psi), math.sin(psi), 0.0])
-        return np.array([p[0], p[1], self.mission_depth_m])
-
-
-@dataclass(frozen=True)
-class Transition:
-    """One entry of the mission's timeline."""
-
-    time: float
-    source: Phase
-    target: Phase
-    reason: str
-
-
-@dataclass(frozen=True)
-class Event:
-    """A notable input (a bad fix, a lost track): ``level`` is ``warn`` or ``info``."""
-
-    time: float
-    level: str
-    text: str
-
-
-@dataclass(frozen=True)
-class Command:
-    """What the supervisor asks for at one step."""
-
-    phase: Phase
-    setpoint_position: FloatArray  #: NED, m
-    setpoint_quaternion: FloatArray  #: [w, x, y, z] body -> NED
-    new_setpoint: bool  #: the setpoint changed enough to send (re-plan)
-    hoop_deploy: bool
-    attempt: int
+__all__ = ["Command", "Event", "Phase", "RecoverySupervisor", "SupervisorParams", "Transition"]
 
 
 def _wrap(angle: float) -> float:
@@ -152,6 +77,7 @@ class RecoverySupervisor:
         self._host_position = self.setpoint_position.copy()
         self._current: FloatArray | None = None
         self._anchor: FloatArray | None = None  #: hoop centre when the attempt began
+        self._aligned: tuple[FloatArray, float] | None = None  #: the attempt's held setpoint
 
     def waiting_yaw(self) -> float:
         """Heading while waiting: bow into the current when it is known (above
@@ -201,20 +127,59 @@ class RecoverySupervisor:
         u = v / speed
         return float((hoop_centre[:2] - track.position[:2]) @ u), speed, rng
 
+    def path_line(self, track: TrackState) -> LineEstimate | None:
+        """The fitted straight path, oriented along the track's travel; ``None`` until
+        its direction is known to three standard deviations within the heading bound
+        (a line less sure than that is no basis for turning the hoop onto it)."""
+        line = self.tracker.line.solve()
+        if line is None or 3.0 * line.heading_std > self.hoop.max_heading_misalignment:
+            return None
+        if float(line.direction @ track.velocity[:2]) < 0.0:
+            line = LineEstimate(line.point, -line.direction, line.covariance, line.count)
+        return line
+
+    def _known_current(self) -> FloatArray | None:
+        c = self._current
+        if c is None or float(np.hypot(c[0], c[1])) < self.params.min_current:
+            return None
+        return c
+
+    def holding(self, yaw: float) -> float:
+        """Current the AUVDH holds (m/s, :attr:`SupervisorParams.holding_polar`) at heading
+        ``yaw`` in the known current's direction; NaN without a polar or a current."""
+        return heading.holding(self.params.holding_polar, self._known_current(), yaw)
+
+    def heading_bias(self, facing_yaw: float) -> float:
+        """Turn (rad) off the facing heading, within half the hoop's heading bound
+        (:func:`auv_control.recovery.heading.heading_bias`). The other half of the bound
+        is left to the AUV's own heading error and the path's (known to 3 sigma within
+        a third of the bound, :meth:`path_line`)."""
+        return heading.heading_bias(self.params.holding_polar, self._known_current(),
+                                    facing_yaw, 0.5 * self.hoop.max_heading_misalignment)
+
     def aligned_pose(self, track: TrackState) -> tuple[FloatArray, float]:
         """Host CG position and heading that put the hoop on the AUV's line, facing it.
 
-        The hoop centre goes to the foot of the perpendicular onto the line from
-        where the hoop was when the attempt began (the station before that): a
-        sideways move, not a chase, at the AUV's depth.
+        The line is the fit through the approach's fixes (:meth:`path_line`), else
+        the track's position and velocity. The hoop centre goes to the foot of the
+        perpendicular onto the line from the anchor (where the hoop is, see
+        :meth:`_settled`; the station before an attempt): a sideways move, not a
+        chase, at the AUV's depth. The heading faces the path, turned by
+        :meth:`heading_bias`.
         """
-        v = track.velocity[:2]
-        yaw_travel = math.atan2(v[1], v[0])
-        u = np.array([math.cos(yaw_travel), math.sin(yaw_travel), 0.0])
         anchor = self.params.station_ned if self._anchor is None else self._anchor
-        foot = track.position + u * float((anchor - track.position) @ u)
-        foot[2] = track.position[2]
+        line = self.path_line(track)
+        if line is not None:
+            yaw_travel = math.atan2(line.direction[1], line.direction[0])
+            foot = np.array([*line.foot(anchor), track.position[2]])
+        else:
+            v = track.velocity[:2]
+            yaw_travel = math.atan2(v[1], v[0])
+            u = np.array([math.cos(yaw_travel), math.sin(yaw_travel), 0.0])
+            foot = track.position + u * float((anchor - track.position) @ u)
+            foot[2] = track.position[2]
         yaw = self.hoop.host_yaw_facing(yaw_travel)
+        yaw = _wrap(yaw + self.heading_bias(yaw))
         offset = quat.rotation_matrix(quat.from_euler(0.0, 0.0, yaw)) @ np.asarray(
             self.hoop.centre)
         return foot - offset, yaw
@@ -301,7 +266,7 @@ class RecoverySupervisor:
             self._set(self.setpoint_position, self.waiting_yaw())
         else:
             self.attempt = 1
-            self._anchor = centre.copy()
+            self._anchor, self._aligned = centre.copy(), None
             self._go(t, Phase.ALIGN, f"AUV detected at {incoming[3]:.1f} m, "
                                      f"{incoming[2]:.2f} m/s")
             self._align(t, host_p, centre, since_fix, captured)
@@ -323,14 +288,59 @@ class RecoverySupervisor:
         to_go, speed, rng = self.approach(track, centre)
         if speed < self.params.min_closing_speed:
             return
-        position, yaw = self.aligned_pose(track)
-        self._set(position, yaw)
+        settled = self._settled(track, host_p, centre)
+        if settled is not None:
+            position, yaw = settled
+            if speed > 0.0 and to_go / speed > self.params.face_lead_s:
+                yaw = self.waiting_turn(yaw)
+            self._set(position, yaw)
         if self.phase is Phase.ALIGN and (
                 rng <= self.params.deploy_range_m
                 or (speed > 0 and to_go / speed <= self.params.deploy_time_to_arrival_s)):
             self.deploy = True
             self._go(t, Phase.CAPTURE, f"deploy the hoop: range {rng:.1f} m, "
                                        f"arrival in {to_go / max(speed, 1e-9):.1f} s")
+
+    def waiting_turn(self, facing_yaw: float) -> float:
+        """Heading while the AUV is still far (:func:`auv_control.recovery.heading.
+        waiting_turn`): facing the path with the current near broadside, the AUVDH
+        drifts across the line at whatever its thrusters fall short by, for as long as
+        it faces; waiting where it holds and turning ``face_lead_s`` before the arrival
+        keeps that drift to the last seconds. The CG stays where facing puts the hoop on
+        the line, so the turn about it brings the hoop there."""
+        return heading.waiting_turn(self.params.holding_polar, self._known_current(),
+                                    facing_yaw)
+
+    def _settled(self, track: TrackState, host_p: FloatArray,
+                 centre: FloatArray) -> tuple[FloatArray, float] | None:
+        """The attempt's aligned setpoint: ``None`` (keep the present one) while the path
+        is not determined; else it moves only when the estimate moved by more than
+        ``setpoint_sigma_gate`` of its standard deviations (cross position at the hoop,
+        heading), so the AUVDH sways on news of the path and not on the noise of a fix,
+        or when the current has pushed the hoop more than ``arrival_tolerance_m`` along
+        the path from its setpoint. The foot is dropped from where the hoop is now: the
+        passage needs the hoop on the line, not at one point of it, and winning back
+        metres along the line takes thrust the AUVDH needs across it and in yaw near its
+        capacity (the push is downstream, so it also never closes on the AUV)."""
+        line = self.path_line(track)
+        if line is None:
+            return self._aligned
+        self._anchor = centre.copy()
+        position, yaw = self.aligned_pose(track)
+        if self._aligned is not None:
+            held, held_yaw = self._aligned
+            k, p = self.params.setpoint_sigma_gate, self.params
+            across = np.array([-line.direction[1], line.direction[0]])
+            drift = abs(float((host_p[:2] - held[:2]) @ line.direction))
+            near = drift <= p.arrival_tolerance_m and abs(float(
+                (position[:2] - held[:2]) @ across)) <= max(
+                p.setpoint_step_m, k * line.cross_std_at(position))
+            same = abs(_wrap(yaw - held_yaw)) <= max(math.radians(p.setpoint_step_deg),
+                                                     k * line.heading_std)
+            if near and same and abs(position[2] - held[2]) <= p.arrival_tolerance_m:
+                return self._aligned
+        self._aligned = (position, yaw)
+        return self._aligned
 
     def _capture(self, t: float, host_p: FloatArray, centre: FloatArray, since_fix: float,
                  captured: bool) -> None:
@@ -352,6 +362,7 @@ class RecoverySupervisor:
         if self.attempt < self.params.max_attempts:
             self._go(t, Phase.REATTEMPT, f"attempt {self.attempt} missed: stow, hold and "
                                          "wait for the next approach")
+            self.tracker.line.reset()  # the next approach's path is learned from its fixes
             self._set(self._host_position, quat.to_euler(self.setpoint_quaternion)[2])
         else:
             self._go(t, Phase.ASCEND, f"attempt {self.attempt} missed, no attempt left: ascend")
@@ -362,7 +373,7 @@ class RecoverySupervisor:
         incoming = self._incoming(t, centre)
         if incoming is not None and incoming[1] > 2 * self.params.passed_margin_m:
             self.attempt += 1
-            self._anchor = centre.copy()
+            self._anchor, self._aligned = centre.copy(), None
             self._go(t, Phase.ALIGN, f"new approach at {incoming[3]:.1f} m: "
                                      f"attempt {self.attempt}")
             self._align(t, host_p, centre, since_fix, captured)
