@@ -9,7 +9,8 @@ import sys
 import pytest
 
 from auv_bringup_scripts.executables import executable
-from auv_bringup_scripts.reproduce import format_value, markdown_table
+from auv_bringup_scripts.reproduce import cli, format_value, markdown_table
+from auv_bringup_scripts.reproduce.document import REGENERATED, replace_sections
 
 
 @pytest.mark.parametrize("value, text", [
@@ -45,3 +46,34 @@ def test_command_line_help(argv: list[str]) -> None:
     assert result.stdout.startswith("usage: auv-reproduce ")
     for option in ("--root", "--work", "--skip-graph", "--skip-benchmarks", "--tether-samples"):
         assert option in result.stdout
+
+
+DOCUMENT = ("# Results\n\nMade by `auv-reproduce`.\n\n- commit: abc\n- wall time of the whole run: "
+            "9 s\n\n## Paper\n\npaper text\n\n## Waves: x\n\nold waves\n\n## Navigation: y\n\n"
+            "old navigation\n\n## Performance\n\nbench\n")
+
+
+def test_a_section_is_replaced_up_to_the_next_and_the_header_says_so() -> None:
+    out = replace_sections(DOCUMENT, [["## Navigation: y", "", "new navigation", ""]],
+                           "navigation: commit def")
+    assert "old navigation" not in out and "new navigation" in out
+    assert "old waves" in out and "paper text" in out and out.endswith("bench\n")
+    head = out.split("## Paper")[0]
+    assert f"{REGENERATED}\n  - navigation: commit def\n" in head
+    again = replace_sections(out, [["## Waves: x", "", "new waves", ""]], "waves: commit ghi")
+    assert again.split("## Paper")[0].count("  - ") == 2 and "new navigation" in again
+    with pytest.raises(ValueError, match="## Recovery"):
+        replace_sections(DOCUMENT, [["## Recovery", "", "x"]], "recovery")
+
+
+def test_only_reruns_the_named_studies_into_the_existing_document(tmp_path, monkeypatch) -> None:
+    (tmp_path / "docs").mkdir()
+    (tmp_path / "docs" / "results.md").write_text(DOCUMENT)
+    ran = []
+    monkeypatch.setitem(cli.STUDIES, "navigation",
+                        lambda figures, work: ran.append(figures) or ["## Navigation: y", "", "z"])
+    assert cli.main(["--root", str(tmp_path), "--only", "navigation"]) == 0
+    text = (tmp_path / "docs" / "results.md").read_text()
+    assert ran == [tmp_path / "docs" / "figures"]
+    assert "\nz\n## Performance" in text and "old waves" in text
+    assert "  - navigation: commit " in text

@@ -12,7 +12,7 @@ from __future__ import annotations
 import argparse
 import datetime as dt
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -20,7 +20,11 @@ from auv_bringup_scripts.report import RunData
 from auv_bringup_scripts.reproduce.benchmarks import run_benchmarks
 from auv_bringup_scripts.reproduce.campaigns import campaigns
 from auv_bringup_scripts.reproduce.campaigns import document_lines as campaign_lines
-from auv_bringup_scripts.reproduce.document import reference_metrics_file, write_document
+from auv_bringup_scripts.reproduce.document import (
+    reference_metrics_file,
+    replace_sections,
+    write_document,
+)
 from auv_bringup_scripts.reproduce.figures import figures_paper000, figures_paper001
 from auv_bringup_scripts.reproduce.graph_runs import GRAPH_CASES, graph_metrics, run_graph_case
 from auv_bringup_scripts.reproduce.navigation import document_lines as navigation_lines
@@ -61,6 +65,9 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--skip-benchmarks", action="store_true", help="leave out the benchmarks")
     parser.add_argument("--tether-samples", type=int, default=200, metavar="N",
                         help="fresh end points for the surrogate check (default 200)")
+    parser.add_argument("--only", nargs="+", choices=tuple(STUDIES), metavar="STUDY",
+                        help="rerun only these studies and replace their sections in the "
+                             f"existing docs/results.md ({', '.join(STUDIES)})")
     return parser
 
 
@@ -107,8 +114,33 @@ def _beyond_the_papers() -> dict[str, Any]:
             "mismatch_rows": mismatch_sweep(CONTROLLER_PAIRS, MISMATCH_FACTORS)}
 
 
+#: The studies after the papers' cases, in run order: name -> (figures dir, work dir) -> lines.
+STUDIES: dict[str, Callable[[Path, Path], list[str]]] = {
+    "robust_control": lambda figures, work: robust_control_lines(robust_control(figures)),
+    "waves": lambda figures, work: waves_lines(waves(figures)),
+    "navigation": lambda figures, work: navigation_lines(navigation(figures)),
+    "recovery": lambda figures, work: recovery_lines(recovery()),
+    "campaigns": lambda figures, work: campaign_lines(campaigns(work)),
+}
+
+
+def _rerun_studies(names: Sequence[str], docs: Path, work: Path, commit: str) -> int:
+    """Rerun the studies ``names`` and put their sections into the existing document."""
+    path = docs / "results.md"
+    if not path.exists():
+        raise SystemExit(f"auv-reproduce: --only needs an existing {path}; run it whole first")
+    started = time.monotonic()
+    studies = [STUDIES[name](docs / "figures", work) for name in names]
+    date = dt.datetime.now(dt.UTC).strftime("%Y-%m-%d %H:%M UTC")
+    note = (f"{', '.join(names)}: commit {commit}, {date}, "
+            f"{time.monotonic() - started:.0f} s")
+    path.write_text(replace_sections(path.read_text(), studies, note))
+    log(f"replaced {', '.join(names)} in {path}")
+    return 0
+
+
 def main(argv: Sequence[str] | None = None) -> int:
-    """Rerun every case and write the results document."""
+    """Rerun every case and write the results document (or only some studies)."""
     args = build_parser().parse_args(argv)
     root = args.root.resolve()
     work = (args.work or root / "runs" / "reproduce").resolve()
@@ -117,6 +149,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     bags = root / "bags"
     for d in (work, figures, bags):
         d.mkdir(parents=True, exist_ok=True)
+    if args.only:
+        return _rerun_studies(args.only, docs, work, git_commit(root))
     started = time.monotonic()
     sections: dict[str, Any] = {"machine": machine(), "commit": git_commit(root),
                                 "date": dt.datetime.now(dt.UTC).strftime("%Y-%m-%d %H:%M UTC")}
@@ -124,10 +158,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     sections["p000_rows"] = _paper000(graph, figures)
     sections.update(_paper001(graph, figures, args.tether_samples))
     sections.update(_beyond_the_papers())
-    robust = robust_control(figures)
-    sections["studies"] = [robust_control_lines(robust), waves_lines(waves(figures)),
-                           navigation_lines(navigation(figures)),
-                           recovery_lines(recovery()), campaign_lines(campaigns(work))]
+    sections["studies"] = [study(figures, work) for study in STUDIES.values()]
     sections["benchmarks"] = [] if args.skip_benchmarks else run_benchmarks()
     sections["wall_time_s"] = time.monotonic() - started
     write_document(docs / "results.md", sections)

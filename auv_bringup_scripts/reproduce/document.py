@@ -166,6 +166,35 @@ def write_document(path: Path, sections: dict[str, Any]) -> None:
     path.write_text("\n".join(lines))
 
 
+#: The header line that lists sections regenerated after the whole run.
+REGENERATED = "- regenerated since, section by section:"
+
+
+def replace_sections(text: str, studies: Sequence[list[str]], note: str) -> str:
+    """``text`` (a results document) with each study's section replaced by its new lines.
+
+    A study's lines start with its ``## `` heading; the old section runs from the
+    same heading to the next ``## ``. The header then lists ``note`` (which
+    sections, at which commit), so the document says which numbers are newer than
+    its whole run. ``ValueError`` if a heading is not in ``text``.
+    """
+    lines = text.split("\n")
+    for study in studies:
+        heading = study[0]
+        if heading not in lines:
+            raise ValueError(f"section '{heading}' is not in the document")
+        start = lines.index(heading)
+        end = next((i for i in range(start + 1, len(lines)) if lines[i].startswith("## ")),
+                   len(lines))
+        lines[start:end] = list(study)
+    first_section = next(i for i, line in enumerate(lines) if line.startswith("## "))
+    if REGENERATED not in lines[:first_section]:
+        lines[first_section - 1:first_section - 1] = [REGENERATED]
+        first_section += 1
+    lines.insert(first_section - 1, f"  - {note}")
+    return "\n".join(lines)
+
+
 def reference_metrics_file(path: Path, metrics: dict[str, dict[str, Any]]) -> None:
     """``bags/reference_metrics.json``: the document's graph numbers, checked by a test."""
     path.write_text(json.dumps(metrics, indent=2, sort_keys=True) + "\n")
