@@ -46,6 +46,7 @@ from auv_dynamics.sensors import (
     PressureMeasurement,
     SensorSuite,
 )
+from auv_dynamics.state import LINEAR_VELOCITY, POSITION, QUATERNION
 from auv_dynamics.vehicle import GRAVITY, load_vehicle
 from auv_dynamics.wave_forcing import WaveForcing, WavePressureSensors
 from auv_dynamics.waves import sea_state
@@ -207,7 +208,8 @@ def replay_depth_error(result: RunResult, *, overrides: Mapping[str, Any] | None
     sensors = WavePressureSensors(suite, forcing) if dynamic_pressure else suite
     ekf = ErrorStateEkf(vehicle, **dict(overrides or {}))
     x0 = result.x[0]
-    ekf.initialize(float(result.t[0]), x0[0:3], x0[3:7], quat.rotate(x0[3:7], x0[7:10]))
+    ekf.initialize(float(result.t[0]), x0[POSITION], x0[QUATERNION],
+                   quat.rotate(x0[QUATERNION], x0[LINEAR_VELOCITY]))
     rho_g = vehicle.water_density * GRAVITY
     depth = np.empty(len(result.t))
     current = np.asarray(result.config.current_ned, dtype=float)

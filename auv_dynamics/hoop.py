@@ -28,6 +28,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from auv_dynamics import quaternion as quat
+from auv_dynamics.state import LINEAR_VELOCITY, POSITION, QUATERNION
 
 FloatArray = NDArray[np.float64]
 
@@ -184,8 +185,8 @@ class CaptureJudge:
         self._last: tuple[float, float, FloatArray, FloatArray, FloatArray] | None = None
 
     def _relative(self, host_x: FloatArray, auv_x: FloatArray) -> tuple[float, FloatArray]:
-        rot = quat.rotation_matrix(host_x[3:7])
-        d = rot.T @ (auv_x[0:3] - host_x[0:3]) - np.asarray(self.geometry.centre)
+        rot = quat.rotation_matrix(host_x[QUATERNION])
+        d = rot.T @ (auv_x[POSITION] - host_x[POSITION]) - np.asarray(self.geometry.centre)
         return float(np.asarray(self.geometry.entry_direction) @ d), d
 
     def update(self, t: float, host_x: ArrayLike, auv_x: ArrayLike,
@@ -210,12 +211,12 @@ class CaptureJudge:
         lateral = float(np.linalg.norm(d - (n @ d) * n))
         if lateral > g.passage_radius_m:
             return None
-        r_host = quat.rotation_matrix(quat.normalize(host_x[3:7]))
-        r_auv = quat.rotation_matrix(quat.normalize(auv_x[3:7]))
+        r_host = quat.rotation_matrix(quat.normalize(host_x[QUATERNION]))
+        r_auv = quat.rotation_matrix(quat.normalize(auv_x[QUATERNION]))
         n_ned = r_host @ n
         fwd = r_auv[:, 0]
         misalign = _wrap(math.atan2(fwd[1], fwd[0]) - math.atan2(n_ned[1], n_ned[0]))
-        v_rel = r_auv @ auv_x[7:10] - r_host @ host_x[7:10]
+        v_rel = r_auv @ auv_x[LINEAR_VELOCITY] - r_host @ host_x[LINEAR_VELOCITY]
         deployed = hoop.deployed_at(t)
         margin = t - hoop.deployed_since if deployed else math.nan
         if not deployed:

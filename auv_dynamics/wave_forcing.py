@@ -38,6 +38,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from auv_dynamics.model import StageWrench
 from auv_dynamics.sensors import PressureMeasurement, sensor_params
+from auv_dynamics.state import POSITION, QUATERNION, VELOCITY
 from auv_dynamics.vehicle import Vehicle
 from auv_dynamics.wave_loads import WaveLoads
 from auv_dynamics.waves import WaveField, WaveKinematics
@@ -83,7 +84,7 @@ class WaveForcing:
 
     def kinematics(self, t: float, x: ArrayLike) -> WaveKinematics:
         """Wave velocity and acceleration (NED) at the body origin of state ``x``, time ``t``."""
-        return self.field.kinematics(t, np.asarray(x, dtype=float)[0:3])
+        return self.field.kinematics(t, np.asarray(x, dtype=float)[POSITION])
 
     def stage_wrench(self, t: float, dt: float, x: ArrayLike,
                      current_ned: ArrayLike | None = None) -> StageWrench:
@@ -92,13 +93,13 @@ class WaveForcing:
         The kinematics at ``t + dt/2`` and the position of ``x`` are held; the
         returned callable gives the wave wrench of each stage's attitude and velocity.
         """
-        kin = self.field.kinematics(t + 0.5 * dt, np.asarray(x, dtype=float)[0:3])
+        kin = self.field.kinematics(t + 0.5 * dt, np.asarray(x, dtype=float)[POSITION])
         v, a = kin.velocity.tolist(), kin.acceleration.tolist()
         c = None if current_ned is None else np.asarray(current_ned, dtype=float).tolist()
         wrench = self.loads.wrench
 
         def stage(_offset: float, s: list[float]) -> tuple[float, ...]:
-            return wrench(s[3:7], s[7:13], v, a, c)
+            return wrench(s[QUATERNION], s[VELOCITY], v, a, c)
 
         return stage
 
@@ -110,9 +111,9 @@ class WaveForcing:
         external wrench as ``plus`` and the sum as the model's ``tau_ext``.
         """
         s = np.asarray(x, dtype=float).tolist()
-        kin = self.field.kinematics(t, s[0:3])
+        kin = self.field.kinematics(t, s[POSITION])
         c = None if current_ned is None else np.asarray(current_ned, dtype=float).tolist()
-        out = np.array(self.loads.wrench(s[3:7], s[7:13], kin.velocity.tolist(),
+        out = np.array(self.loads.wrench(s[QUATERNION], s[VELOCITY], kin.velocity.tolist(),
                                          kin.acceleration.tolist(), c))
         return out if plus is None else out + np.asarray(plus, dtype=float)
 
@@ -130,7 +131,7 @@ class WaveForcing:
     def port_position(self, x: ArrayLike) -> list[float]:
         """NED position of the pressure port, ``p + R(q) r_p`` (m)."""
         s = np.asarray(x, dtype=float).tolist()
-        w, qx, qy, qz = s[3:7]
+        w, qx, qy, qz = s[QUATERNION]
         norm = math.sqrt(w * w + qx * qx + qy * qy + qz * qz)
         r = _rotate((w / norm, qx / norm, qy / norm, qz / norm), self.pressure_port_body)
         return [s[0] + r[0], s[1] + r[1], s[2] + r[2]]

@@ -16,6 +16,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from auv_dynamics import quaternion as quat
+from auv_dynamics.state import LINEAR_VELOCITY, POSITION, QUATERNION
 
 #: A stamp within this many seconds of the wall clock is taken as a wall-clock stamp.
 WALL_STAMP_WINDOW_S = 30.0
@@ -29,11 +30,11 @@ def pose_summary(x: ArrayLike) -> dict[str, float | None]:
     """North, east, depth (m), roll, pitch, heading (deg, heading in [0, 360)) and speed
     (m/s, body linear velocity norm) of a state ``[p_ned, q, nu]``."""
     s = np.asarray(x, dtype=float).reshape(13)
-    roll, pitch, yaw = (math.degrees(a) for a in quat.to_euler(s[3:7]))
+    roll, pitch, yaw = (math.degrees(a) for a in quat.to_euler(s[QUATERNION]))
     return {"n": _round(s[0], 4), "e": _round(s[1], 4), "d": _round(s[2], 4),
             "roll": _round(roll, 3), "pitch": _round(pitch, 3),
             "heading": _round(yaw % 360.0, 3),
-            "speed": _round(float(np.linalg.norm(s[7:10])), 4)}
+            "speed": _round(float(np.linalg.norm(s[LINEAR_VELOCITY])), 4)}
 
 
 def reference_summary(position_ned: ArrayLike, q_ned_frd: ArrayLike) -> dict[str, float | None]:
@@ -48,8 +49,8 @@ def estimate_error(truth: ArrayLike, estimate: ArrayLike) -> dict[str, float | N
     """Position error norm (m) and heading error (deg, wrapped to [-180, 180)) of an
     estimate against the ground truth."""
     a, b = np.asarray(truth, dtype=float), np.asarray(estimate, dtype=float)
-    dyaw = math.degrees(float(quat.to_euler(b[3:7])[2] - quat.to_euler(a[3:7])[2]))
-    return {"position": _round(float(np.linalg.norm(b[0:3] - a[0:3])), 4),
+    dyaw = math.degrees(float(quat.to_euler(b[QUATERNION])[2] - quat.to_euler(a[QUATERNION])[2]))
+    return {"position": _round(float(np.linalg.norm(b[POSITION] - a[POSITION])), 4),
             "heading": _round((dyaw + 180.0) % 360.0 - 180.0, 3)}
 
 

@@ -31,6 +31,7 @@ from auv_dynamics.ros.convert.relative import relative_fix_to_msg
 from auv_dynamics.ros.diagnostics import OK, WARN
 from auv_dynamics.ros.qos import COMMAND_QOS, SENSOR_PUBLISHER_QOS
 from auv_dynamics.sensors.usbl import UsblFix, UsblModel, usbl_params
+from auv_dynamics.state import POSITION, QUATERNION
 from auv_dynamics.vehicle import Vehicle
 
 #: Added to the host plant's seed for the USBL's noise (its own stream).
@@ -71,7 +72,7 @@ class RecoveryLink:
         host_x = self.host.plant.state
         target_x = self.target.plant.state
         if self.usbl.due(t):
-            fix = self.usbl.ping(t, host_x[0:3], host_x[3:7], target_x[0:3])
+            fix = self.usbl.ping(t, host_x[POSITION], host_x[QUATERNION], target_x[POSITION])
             if fix is not None:
                 self.pending.append(fix)
         for fix in [f for f in self.pending if f.arrival <= t + 1e-9]:

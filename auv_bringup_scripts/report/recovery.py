@@ -33,6 +33,7 @@ from auv_dynamics import quaternion as quat
 from auv_dynamics.hoop import CaptureJudge, HoopActuator, HoopGeometry, hoop_geometry
 from auv_dynamics.ros import convert
 from auv_dynamics.ros.convert.relative import relative_fix_from_msg
+from auv_dynamics.state import POSITION, QUATERNION
 from auv_dynamics.vehicle import load_vehicle
 
 HOOP_TOPIC = "hoop/state"
@@ -115,7 +116,7 @@ def _fixes(streams: dict, topic: str, t: np.ndarray, est: np.ndarray, t0_ns: int
             continue
         time = (stamp_ns - t0_ns) * 1e-9
         pose = est[min(len(t) - 1, int(np.searchsorted(t, time)))]
-        rows.append([time, *(pose[0:3] + quat.rotation_matrix(pose[3:7]) @ p_frd)])
+        rows.append([time, *(pose[POSITION] + quat.rotation_matrix(pose[QUATERNION]) @ p_frd)])
         ranges.append(float(np.linalg.norm(p_frd)))
     confirm = TrackParams().confirm_fixes
     detection = ranges[confirm - 1] if len(ranges) >= confirm else math.nan

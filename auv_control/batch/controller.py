@@ -23,6 +23,7 @@ from auv_control.batch.laws import make_law
 from auv_control.batch.terms import BatchTerms
 from auv_control.controllers import Controller
 from auv_control.reference import ReferenceSample
+from auv_dynamics.state import LINEAR_VELOCITY, QUATERNION, VELOCITY
 
 FloatArray = NDArray[np.float64]
 
@@ -88,7 +89,7 @@ class BatchController:
                  current: FloatArray | None) -> FloatArray:
         if self.bandwidth is None:
             return np.zeros(self.estimate.shape)
-        nu = x[7:13]
+        nu = x[VELOCITY]
         bias = self.law.compensated_bias(x, current)
         previous, self._previous = self._previous, (t, nu, bias)
         if previous is None:
@@ -107,7 +108,7 @@ class BatchController:
 
     def _estimate_current(self, t: float, x: FloatArray, disturbance: FloatArray) -> None:
         linear, quadratic, rate = self.drag
-        r = stack(rotation(*x[3:7]))
+        r = stack(rotation(*x[QUATERNION]))
         cur = self.current_estimate
         seen = matvec(transposed(r), cur)
         nu_r = dense([x[7 + i] - seen[i] for i in range(3)])
@@ -137,8 +138,8 @@ class BatchController:
                 authority: FloatArray, governed: FloatArray, current: FloatArray | None
                 ) -> tuple[BatchReference, FloatArray]:
         """``Controller._govern`` on every run, kept where ``governed``."""
-        r, r_d = stack(rotation(*x[3:7])), stack(rotation(*reference.quaternion))
-        v_ned = matvec(r, x[7:10])
+        r, r_d = stack(rotation(*x[QUATERNION])), stack(rotation(*reference.quaternion))
+        v_ned = matvec(r, x[LINEAR_VELOCITY])
         ref_p = np.broadcast_to(reference.position, (3, x.shape[1]))
         offset = [authority * (ref_p[i] - x[i]) for i in range(2)]
         distance = libm(math.hypot, offset[0], offset[1])
@@ -154,7 +155,7 @@ class BatchController:
         force = matvec(r, disturbance[:3])
         force = [force[0] * authority, force[1] * authority, force[2]]
         if current is not None:
-            q, nu = x[3:7], x[7:13]
+            q, nu = x[QUATERNION], x[VELOCITY]
             drag = self.terms.bias(q, nu, current) - self.terms.bias(q, nu, None)
             drag_ned = matvec(r, drag[:3])
             force = [force[i] + (1.0 - authority) * drag_ned[i] for i in range(2)] + [force[2]]

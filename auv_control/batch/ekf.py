@@ -76,6 +76,7 @@ from auv_dynamics.sensors.params import (
     PressureParams,
     mounting_rotation,
 )
+from auv_dynamics.state import LINEAR_VELOCITY, POSITION, QUATERNION
 from auv_dynamics.vehicle import Vehicle
 
 FloatArray = NDArray[np.float64]
@@ -337,13 +338,13 @@ class VectorEkf:
     def nees(self, x_true: FloatArray, current: FloatArray | None = None) -> FloatArray:
         """NEES (N,) of the estimates against true states (``outputs.nees``); with current
         states and the true ``current`` (3, N), 11 dof."""
-        qt = x_true[3:7]
+        qt = x_true[QUATERNION]
         q_t = qt / np.sqrt(dot(qt, qt))
         x = self.x
-        v_t = matvec(_stack(unit_rotation(*q_t)), x_true[7:10])
+        v_t = matvec(_stack(unit_rotation(*q_t)), x_true[LINEAR_VELOCITY])
         qw, qx, qy, qz = x[NOM_Q]
         conj = (qw, -qx, -qy, -qz)
-        e = np.concatenate([x_true[0:3] - x[NOM_P], np.array(v_t) - x[NOM_V],
+        e = np.concatenate([x_true[POSITION] - x[NOM_P], np.array(v_t) - x[NOM_V],
                             np.array(rotation_vector(multiply(conj, q_t)))])
         dc = self.layout.dc
         if current is None or dc is None:

@@ -19,6 +19,7 @@ from numpy.typing import NDArray
 
 from auv_control.batch.actuation import Fail
 from auv_control.closed_loop import SimConfig, make_tether, wave_field_of
+from auv_dynamics.state import QUATERNION, VELOCITY
 from auv_dynamics.vehicle import Vehicle
 from auv_dynamics.wave_forcing import WaveForcing
 from auv_dynamics.wave_loads import WaveLoads
@@ -93,7 +94,7 @@ class BatchEnvironment:
         wrench, current = self.loads.wrench, list(self.current)
 
         def stage(_offset: float, s: list) -> tuple:
-            return wrench(s[3:7], s[7:13], v, a, current)
+            return wrench(s[QUATERNION], s[VELOCITY], v, a, current)
 
         return stage
 
@@ -103,7 +104,7 @@ class BatchEnvironment:
         if self.loads is None:
             return None
         v, a = self._kinematics(t, x, alive, fail)
-        return np.array(self.loads.wrench(list(x[3:7]), list(x[7:13]), v, a,
+        return np.array(self.loads.wrench(list(x[QUATERNION]), list(x[VELOCITY]), v, a,
                                           list(self.current)))
 
 

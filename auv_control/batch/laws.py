@@ -23,6 +23,7 @@ from auv_control.batch.kinematics import (
 )
 from auv_control.batch.terms import BatchTerms
 from auv_control.controllers import Controller
+from auv_dynamics.state import POSITION, QUATERNION, VELOCITY
 
 FloatArray = NDArray[np.float64]
 
@@ -42,7 +43,7 @@ class Law:
 
     def compensated_bias(self, x: FloatArray, current) -> FloatArray:
         """The part of ``n(x)`` the law cancels: the whole model for model-based laws."""
-        return self.terms.bias(x[3:7], x[7:13], current)
+        return self.terms.bias(x[QUATERNION], x[VELOCITY], current)
 
     def compute(self, t: float, x: FloatArray, ref: BatchReference, current) -> FloatArray:
         raise NotImplementedError
@@ -74,7 +75,7 @@ class NftsmcLaw(Law):
         equivalent = (self._inv_b_gamma2 * (1.0 + self._a_gamma1 * np.abs(e) ** self._gamma1_m1)
                       * rate)
         nu_dot = err.body_acceleration(-reach - equivalent)
-        return self.terms.inverse_dynamics(x[3:7], x[7:13], nu_dot, current)
+        return self.terms.inverse_dynamics(x[QUATERNION], x[VELOCITY], nu_dot, current)
 
 
 def _euler_errors(kin: EulerKinematics, ref: BatchReference, wrap: bool
@@ -97,14 +98,14 @@ class FtsmcLaw(Law):
         self._rho_m1 = self.rho - 1.0
 
     def compute(self, t: float, x: FloatArray, ref: BatchReference, current) -> FloatArray:
-        kin = EulerKinematics(x[0:3], x[3:7], x[7:13])
+        kin = EulerKinematics(x[POSITION], x[QUATERNION], x[VELOCITY])
         e, e_dot, _, eta_d_ddot = _euler_errors(kin, ref, self.wrap)
         s = e_dot + self.A * e + self.B * sig(e, self.rho)
         self.sliding = s
         v = (-self.A * (e_dot + s) - self._rho_b * np.abs(e) ** self._rho_m1 * e_dot
              - self.B * np.sign(s))
         nu_dot = kin.to_body(eta_d_ddot + v - kin.J_dot_nu)
-        return self.terms.inverse_dynamics(x[3:7], x[7:13], nu_dot, current)
+        return self.terms.inverse_dynamics(x[QUATERNION], x[VELOCITY], nu_dot, current)
 
 
 class SmcLaw(Law):
@@ -117,8 +118,8 @@ class SmcLaw(Law):
         self.wrap = bool(c.wrap_angles)
 
     def compute(self, t: float, x: FloatArray, ref: BatchReference, current) -> FloatArray:
-        q, nu = x[3:7], x[7:13]
-        kin = EulerKinematics(x[0:3], q, nu)
+        q, nu = x[QUATERNION], x[VELOCITY]
+        kin = EulerKinematics(x[POSITION], q, nu)
         e, e_dot, eta_d_dot, eta_d_ddot = _euler_errors(kin, ref, self.wrap)
         s = e_dot + self.lam * e
         self.sliding = s
@@ -141,14 +142,14 @@ class PidLaw(Law):
 
     def compensated_bias(self, x: FloatArray, current) -> FloatArray:
         """Only the restoring forces (the PID's observer takes the rest as disturbance)."""
-        return np.array(self.terms.restoring(x[3:7]))
+        return np.array(self.terms.restoring(x[QUATERNION]))
 
     def compute(self, t: float, x: FloatArray, ref: BatchReference, current) -> FloatArray:
         e, e_dot = QuaternionErrors(x, ref).body_error()
         dt = 0.0 if self._t_prev is None else max(0.0, t - self._t_prev)
         self._t_prev = t
         unclamped = -self.kp * e - self.ki * self.integral - self.kd * e_dot
-        raw = np.array(self.terms.restoring(x[3:7])) + unclamped
+        raw = np.array(self.terms.restoring(x[QUATERNION])) + unclamped
         tau = np.clip(raw, -self.tau_max, self.tau_max)
         pushing = np.sign(-self.ki * e)
         saturated = (raw != tau) & (np.sign(raw - tau) == pushing)

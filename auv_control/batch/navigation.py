@@ -33,6 +33,7 @@ from auv_control.sim_world import navigation_of
 from auv_dynamics import quaternion as quat
 from auv_dynamics.model import make_state
 from auv_dynamics.sensors import NANOSECONDS
+from auv_dynamics.state import POSITION
 from auv_dynamics.vehicle import Vehicle
 
 FloatArray = NDArray[np.float64]
@@ -143,7 +144,7 @@ class VectorNavigation:
         (3, N) NED m/s and ``thrusts`` (n, N) as the serial runner passes them."""
         x = np.where(alive, x_true, self._safe)
         nu_dot = np.where(alive, nu_dot, 0.0)
-        current = np.zeros_like(x[0:3]) if current is None else np.where(alive, current, 0.0)
+        current = np.zeros_like(x[POSITION]) if current is None else np.where(alive, current, 0.0)
         # a run in still water is passed no current (None): its truth is zero
         current = np.where(np.any(current != 0.0, axis=0), current, 0.0)
         if not self._nees:

@@ -36,6 +36,7 @@ from auv_control.batch.kernels import (
 from auv_dynamics.geomagnetic import GeomagneticField
 from auv_dynamics.sensors import NANOSECONDS, Schedule, SensorSuite, sensor_params
 from auv_dynamics.sensors.params import mounting_rotation
+from auv_dynamics.state import ANGULAR_VELOCITY, LINEAR_VELOCITY, QUATERNION
 from auv_dynamics.vehicle import Vehicle
 
 FloatArray = NDArray[np.float64]
@@ -148,7 +149,7 @@ class VectorSensors:
         serial runner passes it), ``thrusts`` (n, N) N for the magnetometer."""
         t_ns = round(t * NANOSECONDS)
         p = self.params
-        q = normalized_dot(*x[3:7])
+        q = normalized_dot(*x[QUATERNION])
         rot = unit_rotation(*q)
         imu = self._measure_imu(t_ns, rot, x, nu_dot) if self._schedules["imu"].due(t_ns) \
             else None
@@ -177,9 +178,9 @@ class VectorSensors:
         self._last_imu_ns = t_ns
         noise = self._imu.take(9 if imu.provide_orientation else 6)
         g = self.params.gravity
-        wv = cross(x[10:13], x[7:10])
+        wv = cross(x[ANGULAR_VELOCITY], x[LINEAR_VELOCITY])
         force = np.array([nu_dot[i] + wv[i] - rot[2][i] * g for i in range(3)])
-        gyro = x[10:13] + self.gyro_bias + self._gyro_std * noise[0:3]
+        gyro = x[ANGULAR_VELOCITY] + self.gyro_bias + self._gyro_std * noise[0:3]
         accel = force + self.accel_bias + self._accel_std * noise[3:6]
         return gyro, accel
 
@@ -189,7 +190,7 @@ class VectorSensors:
         z_dvl = x[2] + dot(rot[2], r)
         altitude = dvl.seafloor_depth_m - z_dvl
         valid = (dvl.min_altitude_m <= altitude) & (altitude <= dvl.max_altitude_m)
-        wr = cross(x[10:13], r)
+        wr = cross(x[ANGULAR_VELOCITY], r)
         body = [x[7 + i] + wr[i] for i in range(3)]
         seen = matvec(self._dvl_c.T, body)
         velocity = np.array([(1.0 + self.scale_error) * s for s in seen])
@@ -199,7 +200,7 @@ class VectorSensors:
     def _measure_water(self, rot, x: FloatArray, current: FloatArray | None) -> FloatArray:
         """``DvlModel.measure_water``: ``(1 + s) C^T (v + omega x r - R^T v_c) + n_w``."""
         dvl = self.params.dvl
-        wr = cross(x[10:13], self._dvl_r)
+        wr = cross(x[ANGULAR_VELOCITY], self._dvl_r)
         relative = np.array([x[7 + i] + wr[i] for i in range(3)])
         if current is not None:
             still = ~np.any(current != 0.0, axis=0)

@@ -47,6 +47,7 @@ from auv_dynamics import quaternion as quat
 from auv_dynamics.hoop import CaptureJudge, HoopActuator, Passage, hoop_geometry
 from auv_dynamics.model import make_state
 from auv_dynamics.sensors.usbl import UsblFix, UsblModel, usbl_params
+from auv_dynamics.state import POSITION, QUATERNION
 from auv_dynamics.vehicle import Vehicle, load_vehicle
 
 FloatArray = NDArray[np.float64]
@@ -141,14 +142,15 @@ class _Run:
 
     def sense(self, t: float, x_host: FloatArray, x_auv: FloatArray, est: FloatArray) -> None:
         if self.usbl.due(t):
-            fix = self.usbl.ping(t, x_host[0:3], x_host[3:7], x_auv[0:3])
+            fix = self.usbl.ping(t, x_host[POSITION], x_host[QUATERNION], x_auv[POSITION])
             if fix is not None:
                 self.pending.append((fix, est.copy()))
         while self.pending and self.pending[0][0].arrival <= t + 1e-12:
             fix, pose = self.pending.pop(0)
-            self.supervisor.fix(fix.time, fix.position_frd(), fix.covariance_frd(), pose[0:3],
-                                pose[3:7])
-            track_point = pose[0:3] + quat.rotation_matrix(pose[3:7]) @ fix.position_frd()
+            self.supervisor.fix(fix.time, fix.position_frd(), fix.covariance_frd(), pose[POSITION],
+                                pose[QUATERNION])
+            rotation = quat.rotation_matrix(pose[QUATERNION])
+            track_point = pose[POSITION] + rotation @ fix.position_frd()
             self.fixes.append([fix.time, *track_point])
 
 

@@ -12,6 +12,7 @@ import numpy as np
 from auv_control.recovery.offline import PHASES, RecoveryResult
 from auv_dynamics import quaternion as quat
 from auv_dynamics.hoop import HoopGeometry
+from auv_dynamics.state import POSITION, QUATERNION
 
 #: Resolution of the written plots.
 DPI = 90
@@ -29,8 +30,8 @@ def _pyplot() -> Any:
 def _hoop_segment(result: RecoveryResult, geometry: HoopGeometry, k: int) -> np.ndarray:
     """The hoop's horizontal diameter (2, 2: [north, east] ends) at sample ``k``."""
     x = result.auvdh_x[k]
-    rot = quat.rotation_matrix(x[3:7])
-    centre = x[0:3] + rot @ np.asarray(geometry.centre)
+    rot = quat.rotation_matrix(x[QUATERNION])
+    centre = x[POSITION] + rot @ np.asarray(geometry.centre)
     n = rot @ np.asarray(geometry.entry_direction)
     across = np.array([-n[1], n[0]]) / max(1e-9, math.hypot(n[0], n[1]))
     return np.array([centre[:2] - geometry.radius_m * across,
