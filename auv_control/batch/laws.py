@@ -10,6 +10,8 @@ equations: :mod:`auv_control.controllers.nftsmc`, ``ftsmc``, ``smc``, ``pid``).
 
 from __future__ import annotations
 
+import abc
+
 import numpy as np
 from numpy.typing import NDArray
 
@@ -32,7 +34,7 @@ def _column(values: FloatArray) -> FloatArray:
     return np.asarray(values, dtype=float).reshape(-1, 1)
 
 
-class Law:
+class Law(abc.ABC):
     """A control law on rows: ``compute(t, x, ref, current) -> tau (6, N)``."""
 
     def __init__(self, terms: BatchTerms) -> None:
@@ -45,8 +47,9 @@ class Law:
         """The part of ``n(x)`` the law cancels: the whole model for model-based laws."""
         return self.terms.bias(x[QUATERNION], x[VELOCITY], current)
 
+    @abc.abstractmethod
     def compute(self, t: float, x: FloatArray, ref: BatchReference, current) -> FloatArray:
-        raise NotImplementedError
+        """The wrench of every run, (6, N) body FRD."""
 
 
 class NftsmcLaw(Law):

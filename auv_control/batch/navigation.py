@@ -17,6 +17,7 @@ estimates ``(13, N)``; ``nees(i)`` is run ``i``'s NEES history and
 
 from __future__ import annotations
 
+import contextlib
 from collections.abc import Sequence
 from typing import Protocol
 
@@ -198,10 +199,9 @@ def make_navigation(configs: Sequence[SimConfig], vehicle: Vehicle,
                     ) -> BatchNavigation:
     """The vectorised navigation where it applies (and ``vectorised``), else per run."""
     if vectorised and vector_support(vehicle) is None:
-        try:
+        # runs whose sensors differ from one another take the per-run filters below
+        with contextlib.suppress(SensorMismatch):
             return VectorNavigation(configs, vehicle, environment)
-        except SensorMismatch:
-            pass
     return PerRunNavigation(configs, vehicle, environment)
 
 
