@@ -25,6 +25,7 @@ from auv_control.ekf import (
     NOM_Q,
     NOM_SF,
     NOM_V,
+    CompassHeading,
     EkfParams,
     StateLayout,
     wrap_angle,
@@ -77,25 +78,12 @@ class WaterTrack:
 
 
 class VectorCompass:
-    """:class:`~auv_control.ekf.CompassHeading` of N runs (its constants, formed as it
-    forms them from the same parameters)."""
+    """:class:`~auv_control.ekf.CompassHeading` of N runs (its constants taken from it)."""
 
     def __init__(self, params: EkfParams) -> None:
-        self.layout: StateLayout = params.layout
-        self.field_ned = params.magnetic_field().ned()
-        b_n, b_e, _ = self.field_ned
-        horizontal2 = b_n * b_n + b_e * b_e
-        self._declination = math.atan2(b_e, b_n)
-        self._g = np.array([-b_e, b_n, 0.0]) / horizontal2
-        self._g_bx = self._g @ skew_fast(self.field_ned)
-        self._norm = float(np.linalg.norm(self.field_ned))
-        self._dip = math.asin(self.field_ned[2] / self._norm)
-        self._soft_inverse = np.linalg.inv(np.asarray(params.magnetometer_soft_iron,
-                                                      dtype=float))
-        self._hard = np.asarray(params.magnetometer_hard_iron_t, dtype=float)
-        self._tolerance = params.magnetic_field_tolerance
-        self._dip_tolerance = math.radians(params.magnetic_dip_tolerance_deg)
-        self._floor = math.radians(params.heading_noise_std_deg) ** 2
+        # the serial update's constants (field, declination, calibration, gates), formed
+        # by its own constructor so that both filters hold the same bits
+        vars(self).update(vars(CompassHeading(params)))
 
     def calibrate(self, field: FloatArray) -> FloatArray:
         """``m_c = S^-1 (m - b)`` of raw readings (3, N) T."""
