@@ -11,6 +11,7 @@ from auv_dynamics.ros.matching import (
     MATCHING_TOPIC,
     PUBLISHER,
     SLOW_PERIOD_S,
+    STILL_AFTER_S,
     SUBSCRIPTION,
     Endpoint,
     MatchCollector,
@@ -153,8 +154,13 @@ def test_a_reporter_slows_down_once_the_simulated_clock_runs(ros_node) -> None:
             ros_node.spin()
 
         wait_until(lambda: other.get_clock().now().nanoseconds > 0, 30, spin, "the sim clock")
-        reporter.check()
-        assert reporter.period_s == SLOW_PERIOD_S
+
+        def slowed() -> bool:  # a check that sees a new match (the /clock one) stays fast once
+            reporter.check()
+            return reporter.period_s == SLOW_PERIOD_S
+
+        # sooner than stillness alone would slow it down
+        wait_until(slowed, STILL_AFTER_S / 2, spin, "the slow period with the clock running")
     finally:
         executor.shutdown()
         other.destroy_node()
