@@ -95,11 +95,7 @@ def max_pitch_moment(vehicle: Vehicle) -> float:
 def pitch_model(vehicle: Vehicle, bg: float, largest_rate: float) -> PitchModel:
     """The pitch equation of ``vehicle`` with metacentric height ``bg`` (m)."""
     inertia = float(vehicle.M_RB[PITCH, PITCH] + vehicle.M_A[PITCH, PITCH])
-    damping = float(np.diag(np.atleast_2d(vehicle.D_linear))[PITCH] if np.ndim(
-        vehicle.D_linear) == 2 else vehicle.D_linear[PITCH])
-    quadratic = vehicle.D_quadratic
-    damping += float((np.diag(quadratic) if np.ndim(quadratic) == 2 else quadratic)[PITCH]
-                     * largest_rate)
+    damping = float(vehicle.D_linear[PITCH] + vehicle.D_quadratic[PITCH] * largest_rate)
     return PitchModel(inertia=inertia, damping=damping, stiffness=vehicle.weight * bg,
                       max_moment=max_pitch_moment(vehicle))
 
