@@ -43,6 +43,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from auv_dynamics.vehicle import Vehicle
 from auv_thrusters.box_qp import FreeSetSolver, box_qp, row_basis, solve_box_qp
+from auv_thrusters.box_qp_many import box_qp_many
 from auv_thrusters.configuration import configuration_matrix, thrust_bounds, thruster_indices
 
 FloatArray = NDArray[np.float64]
@@ -279,6 +280,79 @@ class Allocator:
         x = np.clip(u, lo, hi)
         status = [-1 if x[i] <= lo[i] else (1 if x[i] >= hi[i] else 0) for i in range(x.size)]
         return x, 0, status
+
+    def solve_many(self, requests: ArrayLike) -> FloatArray:
+        """The thrusts (R, n) :meth:`solve` gives for each row of ``requests`` (R, 6), float
+        for float, the saturating rows' active-set iterations run together
+        (:mod:`auv_thrusters.box_qp_many`); many independent requests, so no rate limit.
+
+        Raises
+        ------
+        AllocationError
+            If ``requests`` is not (R, 6) finite numbers, or the allocator has a rate limit.
+        """
+        tau = np.asarray(requests, dtype=float)
+        if tau.ndim != 2 or tau.shape[1] != 6:
+            raise AllocationError(f"wrench requests must be (R, 6), got {tau.shape}")
+        if not np.isfinite(tau).all():
+            rows = np.flatnonzero(~np.isfinite(tau).all(axis=1)).tolist()
+            raise AllocationError(f"wrench requests must be finite; rows {rows} are not")
+        if self.rate_limit is not None:
+            raise AllocationError("solve_many allocates independent requests: it has no "
+                                  "rate limit (use solve)")
+        lo, hi = self._lo_active, self._hi_active
+        tolerance = _EXACT_TOLERANCE * (1.0 + np.abs(tau).max(axis=1))
+        u = np.matvec(self._pinv, tau)
+        inside = (u >= lo).all(axis=1) & (u <= hi).all(axis=1)
+        exact = np.abs(np.matvec(self._b, u) - tau).max(axis=1) <= tolerance
+        bounded = np.flatnonzero(~(inside & exact))
+        if bounded.size:
+            u[bounded] = self._bounded_many(tau[bounded], lo, hi, tolerance[bounded])
+        thrusts = np.zeros((tau.shape[0], len(self.names)))
+        thrusts[:, self._active] = u
+        return thrusts
+
+    def _bounded_many(self, tau: FloatArray, lo: FloatArray, hi: FloatArray,
+                      tolerance: FloatArray) -> FloatArray:
+        """The bounded solution of :meth:`solve` for each row of ``tau``: its start, then
+        the levels in order, each row's QP where its level is not met yet."""
+        u, first, status = self._start_many(tau, lo, hi, tolerance)
+        for level, (rows, solver, b_r_t) in enumerate(self._stages):
+            candidates = np.flatnonzero(first <= level)
+            request = tau[candidates][:, rows]
+            unmet = np.abs(np.matvec(b_r_t.T, u[candidates]) - request).max(axis=1) > \
+                tolerance[candidates]
+            todo = candidates[unmet]
+            if not todo.size:
+                continue
+            u[todo], solved = box_qp_many(solver, np.matvec(b_r_t, request[unmet]), lo, hi,
+                                          u[todo], [status[i] for i in todo])
+            for i, row in zip(todo.tolist(), solved.tolist(), strict=True):
+                status[i] = row
+        return u
+
+    def _start_many(self, tau: FloatArray, lo: FloatArray, hi: FloatArray,
+                    tolerance: FloatArray) -> tuple[FloatArray, FloatArray, list]:
+        """:meth:`_start` of each row of ``tau``: start points, first levels, working sets."""
+        count = tau.shape[0]
+        u = np.zeros((count, lo.shape[0]))
+        first = np.zeros(count, dtype=np.int64)
+        status: list[list[int] | None] = [None] * count
+        open_rows = np.arange(count)
+        for k in reversed(range(len(self._prefixes))):
+            rows, b_p, pinv = self._prefixes[k]
+            request = tau[open_rows][:, rows]
+            u[open_rows] = start = np.matvec(pinv, request)
+            met = ((start >= lo).all(axis=1) & (start <= hi).all(axis=1)
+                   & (np.abs(np.matvec(b_p, start) - request).max(axis=1) <= tolerance[open_rows]))
+            first[open_rows[met]] = k + 1
+            open_rows = open_rows[~met]
+        x = np.clip(u[open_rows], lo, hi)
+        u[open_rows] = x
+        fixed = np.where(x <= lo, -1, np.where(x >= hi, 1, 0)).tolist()
+        for i, row in zip(open_rows.tolist(), fixed, strict=True):
+            status[i] = row
+        return u, first, status
 
     def clipped_pseudo_inverse(self, tau: ArrayLike) -> FloatArray:
         """Baseline for comparisons: weighted pseudo-inverse thrusts clipped to the bounds.

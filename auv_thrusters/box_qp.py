@@ -107,15 +107,20 @@ class FreeSetSolver:
         good = info == 0 and pivots.min() > 1e-13 * max(float(pivots.max()), 1e-300)
         return index[: len(free)], sub, (lu, piv) if good else None
 
-    def step(self, free: list[int], grad: FloatArray) -> tuple[FloatArray, FloatArray | None]:
-        """Step ``p`` on ``free`` (and the multipliers of ``A``) for the gradient ``grad``."""
+    def factorisation(self, free: list[int]) -> tuple:
+        """``(index, sub, factors)`` of the free set: its variables (int array), its KKT
+        matrix, and its Cholesky or LU factors (None: singular, least squares instead)."""
         key = tuple(free)
         entry = self.cache.get(key)
         if entry is None:
             entry = self._factor(free)
             if len(self.cache) < 4096:
                 self.cache[key] = entry
-        index, sub, factors = entry
+        return entry
+
+    def step(self, free: list[int], grad: FloatArray) -> tuple[FloatArray, FloatArray | None]:
+        """Step ``p`` on ``free`` (and the multipliers of ``A``) for the gradient ``grad``."""
+        index, sub, factors = self.factorisation(free)
         m = index.size
         if self.a is None:
             rhs = -grad[index]
@@ -154,7 +159,7 @@ def box_qp(
     # status: -1 fixed on the lower bound, +1 fixed on the upper bound, 0 free. All
     # start free; a bound joins the working set only when a step runs into it, which
     # keeps the working set (with A) linearly independent and the multipliers unique.
-    status = _start_status(working_set, x_l, lo_l, hi_l, a, solver.rank_cache)
+    status = start_status(working_set, x_l, lo_l, hi_l, a, solver.rank_cache)
     limit = max_iterations if max_iterations is not None else 4 * n + 10
     tolerance = 1e-11 * (1.0 + float(abs(g).max()) + solver.h_max * max(map(abs, x_l)))
     tiny = 1e-12 * (1.0 + max(map(abs, x_l)) + max(map(abs, lo_l)) + max(map(abs, hi_l)))
@@ -230,7 +235,7 @@ def _release(status: list[int], grad: list[float], tolerance: float) -> int:
     return release
 
 
-def _start_status(working_set: Sequence[int] | None, x: list[float], lo: list[float],
+def start_status(working_set: Sequence[int] | None, x: list[float], lo: list[float],
                   hi: list[float], a: FloatArray | None,
                   rank_cache: dict[tuple[int, ...], bool] | None = None) -> list[int]:
     """Start working set: the requested bounds that hold at ``x`` and keep ``A_F`` full rank

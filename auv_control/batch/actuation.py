@@ -1,11 +1,10 @@
-"""Allocator and thrusters of N runs: the pseudo-inverse where it suffices, else the serial QP.
+"""Allocator and thrusters of N runs, each run's floats those of the serial allocation.
 
-The batch form of :class:`~auv_control.closed_loop.Actuation`. A wrench request
-whose weighted minimum-norm thrusts (:class:`~auv_thrusters.allocation.Allocator`'s
-pseudo-inverse) realise it exactly and lie inside the bounds is allocated by one
-stacked product for all such runs (the serial products, bit for bit, so the test is
-the serial test). Any other run (saturated) goes through the serial allocator
-itself: the lexicographic bounded solution is the serial one. The thrusters then follow with
+The batch form of :class:`~auv_control.closed_loop.Actuation`. The requests of
+all runs go to :meth:`~auv_thrusters.allocation.Allocator.solve_many`: the
+pseudo-inverse as one stacked product where it suffices, the lexicographic
+bounded solution of the saturating runs with their active-set iterations run
+together, float for float the serial ``solve``. The thrusters then follow with
 their exact first-order lag (:class:`~auv_thrusters.ThrusterDynamics`), element-wise.
 """
 
@@ -24,9 +23,6 @@ FloatArray = NDArray[np.float64]
 #: ``fail(run, error)``: reports the error that ends one run of the batch.
 Fail = Callable[[int, BaseException], None]
 
-#: The allocator's exactness tolerance, relative (``auv_thrusters.allocation``).
-EXACT_TOLERANCE = 1e-7
-
 
 class BatchActuation:
     """``apply(tau, thrust_actual, dt) -> (tau_out, thrust_actual, achieved)`` for N runs."""
@@ -36,15 +32,9 @@ class BatchActuation:
         self.allocator = allocator
         self.dynamics = dynamics
         self.thruster_count = 0 if allocator is None else len(allocator.names)
-        #: runs allocated by the serial bounded solution over the run (a figure for the docs)
-        self.serial_allocations = 0
         if allocator is None:
             return
         self.matrix = allocator.matrix
-        self._pinv = _pseudo_inverse(allocator)
-        self.lo = allocator.lo.reshape(-1, 1)
-        self.hi = allocator.hi.reshape(-1, 1)
-        self._b = self.matrix[:, np.ones(self.thruster_count, dtype=bool)]
         if dynamics is not None:
             d = dynamics
             self._dead_band = d.dead_band.reshape(-1, 1)
@@ -58,17 +48,17 @@ class BatchActuation:
     def allocate(self, tau: FloatArray, alive: FloatArray, fail: Fail
                  ) -> tuple[FloatArray, FloatArray]:
         """Thrust commands (n, N) and achieved wrenches (6, N) of the requests ``tau`` (6, N);
-        a run whose serial allocation raises is reported to ``fail``."""
-        u = matvec(self._pinv, tau)
-        tolerance = EXACT_TOLERANCE * (1.0 + np.max(np.abs(tau), axis=0))
-        exact = np.max(np.abs(matvec(self._b, u) - tau), axis=0) <= tolerance
-        inside = np.all(u >= self.lo, axis=0) & np.all(u <= self.hi, axis=0)
-        for i in np.flatnonzero(~(exact & inside) & alive):
+        a run whose request the serial allocation refuses (not finite) is reported to
+        ``fail``, and runs that ended get zero thrusts."""
+        finite = np.isfinite(tau).all(axis=0)
+        u = np.zeros((self.thruster_count, tau.shape[1]))
+        good = np.flatnonzero(finite & alive)
+        u[:, good] = self.allocator.solve_many(tau[:, good].T).T
+        for i in np.flatnonzero(~finite & alive):
             try:
-                u[:, i] = self.allocator.solve(tau[:, i]).thrusts
+                self.allocator.solve(tau[:, i])
             except Exception as exc:  # noqa: BLE001 - that run fails, the others go on
                 fail(int(i), exc)
-            self.serial_allocations += 1
         return u, matvec(self.matrix, u)
 
     def apply(self, tau: FloatArray, thrust_actual: FloatArray, alive: FloatArray, fail: Fail
@@ -87,12 +77,4 @@ class BatchActuation:
         return matvec(self.matrix, actual), actual, achieved
 
 
-def _pseudo_inverse(allocator: Allocator) -> FloatArray:
-    """The weighted minimum-norm map ``W^-1/2 (B W^-1/2)^+`` of the allocator's thrusters,
-    computed as :meth:`Allocator.set_failed` does (no thruster failed)."""
-    b = allocator.matrix
-    inv_sqrt_w = 1.0 / np.sqrt(allocator.weights)
-    return inv_sqrt_w[:, None] * np.linalg.pinv(b * inv_sqrt_w[None, :])
-
-
-__all__ = ["EXACT_TOLERANCE", "BatchActuation", "Fail"]
+__all__ = ["BatchActuation", "Fail"]
