@@ -248,13 +248,22 @@ def start_status(working_set: Sequence[int] | None, x: list[float], lo: list[flo
     for i, s in enumerate(working_set):
         if (s < 0 and x[i] <= lo[i]) or (s > 0 and x[i] >= hi[i]):
             status[i] = -1 if s < 0 else 1
-    if a is not None and any(status):  # A alone has full row rank (an orthonormal basis)
-        rows = a.shape[0]
-        for i in reversed(range(n)):
-            free = [j for j in range(n) if status[j] == 0]
-            if len(free) >= rows and _cached_rank(a, free, rank_cache):
-                break
-            status[i] = 0
+    if a is not None and any(status):
+        independent_bounds(status, a, rank_cache)
+    return status
+
+
+def independent_bounds(status: list[int], a: FloatArray,
+                       rank_cache: dict[tuple[int, ...], bool] | None = None) -> list[int]:
+    """Release fixed variables of ``status`` (in place), the last first, until ``A`` on the
+    free set has full row rank (``A`` alone has: it is an orthonormal basis); returns it."""
+    n = len(status)
+    rows = a.shape[0]
+    for i in reversed(range(n)):
+        free = [j for j in range(n) if status[j] == 0]
+        if len(free) >= rows and _cached_rank(a, free, rank_cache):
+            break
+        status[i] = 0
     return status
 
 

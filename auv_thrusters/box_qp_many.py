@@ -22,7 +22,7 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.linalg.lapack import dgetrs, dpotrs
 
-from auv_thrusters.box_qp import FreeSetSolver, start_status
+from auv_thrusters.box_qp import FreeSetSolver, independent_bounds
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
@@ -40,10 +40,7 @@ def box_qp_many(solver: FreeSetSolver, gradient: FloatArray, lo: FloatArray, hi:
     g = np.asarray(gradient, dtype=float)
     count, n = g.shape
     x = np.clip(np.asarray(x0, dtype=float), lo, hi)
-    lo_l, hi_l = lo.tolist(), hi.tolist()
-    status = np.array([start_status(w, row, lo_l, hi_l, solver.a, solver.rank_cache)
-                       for w, row in zip(working_sets, x.tolist(), strict=True)],
-                      dtype=np.int64).reshape(count, n)
+    status = _start_status(solver, working_sets, x, lo, hi)
     limit = 4 * n + 10
     abs_x = np.abs(x).max(axis=1)
     tolerance = 1e-11 * (1.0 + np.abs(g).max(axis=1) + solver.h_max * abs_x)
@@ -70,6 +67,27 @@ def box_qp_many(solver: FreeSetSolver, gradient: FloatArray, lo: FloatArray, hi:
             done[np.flatnonzero(check)[released < 0]] = True
         running = rows[~done]
     return x, status
+
+
+def _start_status(solver: FreeSetSolver, working_sets: Sequence[Sequence[int] | None],
+                  x: FloatArray, lo: FloatArray, hi: FloatArray) -> IntArray:
+    """The serial start working set of each problem: its requested bounds that hold at its
+    ``x``, then the bounds released until ``A`` keeps full rank (once per pattern)."""
+    count, n = x.shape
+    requested = np.array([[0] * n if w is None else list(w) for w in working_sets],
+                         dtype=np.int64).reshape(count, n)
+    status = np.where(((requested < 0) & (x <= lo)) | ((requested > 0) & (x >= hi)),
+                      np.sign(requested), 0)
+    if solver.a is None:
+        return status
+    codes = (status + 1) @ (3 ** np.arange(n))  # one number per pattern of -1, 0, +1
+    fixed = np.flatnonzero((status != 0).any(axis=1))
+    patterns, first, inverse = np.unique(codes[fixed], return_index=True, return_inverse=True)
+    released = np.array([independent_bounds(status[fixed[i]].tolist(), solver.a,
+                                            solver.rank_cache) for i in first],
+                        dtype=np.int64).reshape(patterns.size, n)
+    status[fixed] = released[inverse]
+    return status
 
 
 def _newton_steps(solver: FreeSetSolver, free: NDArray[np.bool_], grad_x: FloatArray
