@@ -209,3 +209,105 @@ def test_twist_with_covariance_reads_and_writes_what_rclpy_does(frame: str) -> N
     assert deserialize_message(written, TwistWithCovarianceStamped) == msg
     with pytest.raises(cdr.CdrError, match="42 numbers"):
         cdr.write_twist_with_covariance_stamped(0, frame, numbers[:-1])
+
+
+def _template_cases(frame: str, child: str) -> list[tuple[str, object, object, int]]:
+    """``(name, field-by-field writer of (stamp, numbers), its reader, count)`` of every
+    fixed layout the chain sends, in the given frames."""
+    return [
+        ("odometry", lambda s, d: cdr.write_odometry(s, frame, child, d),
+         lambda data: cdr.read_odometry(data)[3], cdr.ODOMETRY_DOUBLES),
+        ("wrench", lambda s, d: cdr.write_wrench_stamped(s, frame, d),
+         lambda data: cdr.read_wrench_stamped(data)[2], 6),
+        ("imu", lambda s, d: cdr.write_imu(s, frame, d),
+         lambda data: cdr.read_imu(data)[2], cdr.IMU_DOUBLES),
+        ("twist", lambda s, d: cdr.write_twist_with_covariance_stamped(s, frame, d),
+         lambda data: cdr.read_twist_with_covariance_stamped(data)[2],
+         cdr.TWIST_COVARIANCE_DOUBLES),
+        ("efforts", lambda s, d: cdr.write_joint_state(s, frame, [child, "t2", "t3"], effort=d),
+         lambda data: cdr.read_joint_state(data)[5], 3),
+    ]
+
+
+STAMPS = (0, 1, 999_999_999, 3_000_000_007, -1, 1_797_318_951_109_248_346)
+
+
+@pytest.mark.parametrize("frame", FRAMES)
+@pytest.mark.parametrize("child", FRAMES[:4])
+def test_stamped_templates_write_the_writers_bytes_and_read_them_back(
+        frame: str, child: str) -> None:
+    rng = random.Random(len(frame) * 13 + len(child))
+    for name, write, read, count in _template_cases(frame, child):
+        template = cdr.StampedTemplate(write, count)
+        for stamp in STAMPS:  # the same template, new stamps and numbers
+            numbers = _numbers(rng, count)
+            written = template.write(stamp, numbers)
+            assert written == write(stamp, numbers), name
+            assert template.read(written) == (stamp, tuple(numbers)), name
+            assert read(written) == tuple(numbers), name
+            assert cdr.read_stamp(written) == stamp, name
+
+
+def test_stamped_templates_write_what_rclpy_reads() -> None:
+    rng = random.Random(5)
+    for frame in ("map", "base_link", "x"):
+        odometry, numbers = _odometry(rng, frame, "base_link")
+        _stamp(odometry, 1_234_567_890_123)
+        template = cdr.StampedTemplate(
+            lambda s, d, f=frame: cdr.write_odometry(s, f, "base_link", d), cdr.ODOMETRY_DOUBLES)
+        written = template.write(1_234_567_890_123, numbers)
+        assert deserialize_message(written, Odometry) == odometry
+        # rclpy fills padding with whatever its buffer held; every other byte is the same
+        assert len(written) == len(serialize_message(odometry))
+        imu, numbers = _imu(rng, frame)
+        _stamp(imu, 7_000_000_001)
+        template = cdr.StampedTemplate(lambda s, d, f=frame: cdr.write_imu(s, f, d),
+                                       cdr.IMU_DOUBLES)
+        assert deserialize_message(template.write(7_000_000_001, numbers), Imu) == imu
+        wrench = WrenchStamped()
+        wrench.header.frame_id = frame
+        _stamp(wrench, 42)
+        f, t = wrench.wrench.force, wrench.wrench.torque
+        f.x, f.y, f.z, t.x, t.y, t.z = values = _numbers(rng, 6)
+        template = cdr.StampedTemplate(
+            lambda s, d, f=frame: cdr.write_wrench_stamped(s, f, d), 6)
+        assert deserialize_message(template.write(42, values), WrenchStamped) == wrench
+
+
+def test_stamped_templates_refuse_other_layouts() -> None:
+    rng = random.Random(9)
+    template = cdr.StampedTemplate(
+        lambda s, d: cdr.write_odometry(s, "map", "base_link", d), cdr.ODOMETRY_DOUBLES)
+    numbers = _numbers(rng, cdr.ODOMETRY_DOUBLES)
+    own = template.write(11, numbers)
+    others = {
+        "other frame": cdr.write_odometry(11, "odom", "base_link", numbers),
+        "other child": cdr.write_odometry(11, "map", "base_lin", numbers),
+        "frames swapped": cdr.write_odometry(11, "base_link", "map", numbers),
+        "options set": own[:3] + b"\x01" + own[4:],
+        "truncated": own[:-1],
+        "empty": b"",
+    }
+    msg, numbers = _odometry(rng, "map", "base_link")
+    name = "nav_msgs/msg/Odometry"
+    others["big endian"] = bytes(TYPESTORE.serialize_cdr(
+        TYPESTORE.deserialize_cdr(serialize_message(msg), name), name, little_endian=False))
+    for what, data in others.items():
+        assert template.read(data) is None, what
+    # the field-by-field reader still reads the big-endian one
+    assert cdr.read_odometry(others["big endian"])[3] == tuple(numbers)
+
+
+def test_a_writer_without_trailing_doubles_makes_no_template() -> None:
+    with pytest.raises(cdr.CdrError, match="trailing doubles"):
+        cdr.StampedTemplate(lambda s, d: cdr.write_joint_state(s, "", ["a"], position=d), 1)
+    with pytest.raises(cdr.CdrError, match="trailing doubles"):  # the stamp not first
+        cdr.StampedTemplate(lambda s, d: cdr.write_joint_state(0, "", ["a"], effort=[s, *d]), 0)
+
+
+def test_clock_is_the_writers_stamp() -> None:
+    writer = cdr.Writer()
+    for stamp in STAMPS:
+        writer = cdr.Writer()
+        writer.time_ns(stamp)
+        assert cdr.write_clock(stamp) == writer.bytes()

@@ -11,8 +11,10 @@ import math
 
 import numpy as np
 import pytest
+from geometry_msgs.msg import TwistWithCovarianceStamped, WrenchStamped
 from nav_msgs.msg import Odometry
 from rclpy.serialization import deserialize_message, serialize_message
+from rosbags.typesys import Stores, get_typestore
 from sensor_msgs.msg import Imu, JointState
 
 from auv_dynamics import make_state
@@ -153,3 +155,46 @@ def test_imu_twins(orientation: bool) -> None:
     data = serialize_message(typed)
     _same_outcome(lambda: convert.imu_reading_from_msg(typed),
                   lambda: convert.imu_reading_from_cdr(data))
+
+
+def _big_endian(data: bytes, name: str) -> bytes:
+    store = get_typestore(Stores.ROS2_JAZZY)
+    return bytes(store.serialize_cdr(store.deserialize_cdr(data, name), name,
+                                     little_endian=False))
+
+
+def test_fixed_layout_reads_equal_the_field_by_field_reads() -> None:
+    """Own bytes (read at fixed offsets), rclpy's (padding of its own) and big-endian ones
+    (read field by field) give the same values."""
+    x, tau = _state(), RNG.normal(size=6)
+    imu_args = (quat.from_euler(0.1, -0.2, 0.3), RNG.normal(size=3), RNG.normal(size=3))
+    estimate_args = (np.array([0.3, -0.2, 0.0]), np.array([[0.01, 0.002], [0.002, 0.03]]))
+    cases = [
+        (convert.odometry_to_cdr(x, 77), "nav_msgs/msg/Odometry", convert.read_odometry_cdr),
+        (convert.wrench_stamped_to_cdr(77, tau), "geometry_msgs/msg/WrenchStamped",
+         convert.wrench_stamped_from_cdr),
+        (convert.imu_to_cdr(77, *imu_args, orientation_variance=1e-4),
+         "sensor_msgs/msg/Imu", convert.imu_reading_from_cdr),
+        (convert.current_estimate_to_cdr(77, *estimate_args),
+         "geometry_msgs/msg/TwistWithCovarianceStamped", convert.current_estimate_from_cdr),
+    ]
+    typed = {"nav_msgs/msg/Odometry": Odometry, "sensor_msgs/msg/Imu": Imu,
+             "geometry_msgs/msg/WrenchStamped": WrenchStamped,
+             "geometry_msgs/msg/TwistWithCovarianceStamped": TwistWithCovarianceStamped}
+    for own, name, read in cases:
+        rclpy_bytes = serialize_message(deserialize_message(own, typed[name]))
+        expected = read(_big_endian(own, name))  # big endian: never the fixed layout
+        for data in (own, rclpy_bytes):
+            _same_outcome(lambda e=expected: e, lambda r=read, d=data: r(d))
+
+
+def test_other_frames_are_read_field_by_field() -> None:
+    x = _state()
+    data = convert.odometry_to_cdr(x, 5, frame_id="odom", child_frame_id="imu_link")
+    assert convert.read_odometry_cdr(data) == cdr.read_odometry(data)
+    assert convert.read_odometry_cdr(data)[:3] == (5, "odom", "imu_link")
+    with pytest.raises(convert.MessageError, match="frame_id is 'map'"):
+        convert.wrench_stamped_from_cdr(convert.wrench_stamped_to_cdr(5, np.ones(6), "map"))
+    reading = convert.imu_reading_from_cdr(convert.imu_to_cdr(5, None, np.ones(3), np.ones(3),
+                                                              frame_id="imu_link"))
+    assert (reading.stamp_ns, reading.frame_id, reading.q_ned_frd) == (5, "imu_link", None)

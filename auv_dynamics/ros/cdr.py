@@ -24,7 +24,7 @@ values (NaN, frames, names) is the caller's job.
 from __future__ import annotations
 
 import struct
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 
 #: Encapsulation header this module writes: CDR, little endian, no options.
 LITTLE_ENDIAN_HEADER = b"\x00\x01\x00\x00"
@@ -260,56 +260,68 @@ def write_joint_state(stamp_ns: int, frame_id: str, names: Sequence[str],
     return writer.bytes()
 
 
-class EffortsTemplate:
-    """``sensor_msgs/JointState`` messages of fixed frame and names that carry efforts only.
+class StampedTemplate:
+    """Messages of one type and fixed layout whose bytes differ only in the stamp and the
+    ``float64`` numbers they end with.
 
-    Everything but the stamp and the efforts is the same in every such message
-    (the names, the empty positions and velocities, the padding before the
-    efforts, whose offset depends on the names only), so it is written once;
-    :meth:`write` gives the bytes :func:`write_joint_state` gives, and
-    :meth:`read` takes such a message apart, a message per control step without
-    re-encoding or re-reading the names.
+    Odometry, WrenchStamped, Imu, TwistWithCovarianceStamped and a JointState of
+    efforts only, each of fixed frames (and names), are such messages: the header
+    stamp comes right after the encapsulation header, then bytes that depend on
+    the frames only (strings, counts, padding), then the numbers. The template is
+    made from the field-by-field writer itself (``write(stamp_ns, numbers)``),
+    whose bytes it splits once and checks on a second sample, so :meth:`write`
+    gives exactly the writer's bytes, a message per control step without
+    re-encoding the frames, and :meth:`read` takes such a message apart at fixed
+    offsets.
     """
 
-    __slots__ = ("_head", "_tail", "_efforts")
+    __slots__ = ("_head", "_tail", "_numbers", "_end")
 
-    def __init__(self, frame_id: str, names: Sequence[str]) -> None:
-        writer = Writer()
-        write_header(writer, 0, frame_id)
-        writer.string_sequence(names)
-        writer.double_sequence(())
-        writer.double_sequence(())
-        writer.uint32(len(names))
-        if names:
-            writer._align(8)
-        layout = writer.bytes()
-        self._head = layout[:4]  # the encapsulation header; the stamp follows
-        self._tail = layout[12:]
-        self._efforts = _struct(f"<{len(names)}d")
+    def __init__(self, write: Callable[[int, Sequence[float]], bytes], count: int) -> None:
+        numbers = _struct(f"<{count}d")
+        sample = write(0, (0.0,) * count)
+        self._head, self._tail = sample[:4], sample[12:len(sample) - numbers.size]
+        self._numbers = numbers
+        self._end = 12 + len(self._tail)
+        check = tuple(float(k + 1) for k in range(count))
+        if (sample[:4] != LITTLE_ENDIAN_HEADER
+                or write(1_000_000_002, check) != self.write(1_000_000_002, check)):
+            raise CdrError("the writer's message is not a stamp, fixed bytes and "
+                           f"{count} trailing doubles")
 
     def read(self, data: bytes) -> tuple[int, tuple[float, ...]] | None:
-        """``(stamp_ns, efforts)`` of a message laid out as this template's (little-endian,
-        the same frame, names and empty positions and velocities), else None: the caller
-        then reads it field by field (:func:`read_joint_state`)."""
-        end = 12 + len(self._tail)
-        if (len(data) < end + self._efforts.size or data[:4] != self._head
+        """``(stamp_ns, numbers)`` of a message laid out as this template's (little-endian,
+        the same fixed bytes), else None: the caller then reads it field by field."""
+        end = self._end
+        if (len(data) < end + self._numbers.size or data[:4] != self._head
                 or data[12:end] != self._tail):
             return None
         sec, nanosec = _STAMP.unpack_from(data, 4)
-        return sec * _NANOSECONDS_PER_SECOND + nanosec, self._efforts.unpack_from(data, end)
+        return sec * _NANOSECONDS_PER_SECOND + nanosec, self._numbers.unpack_from(data, end)
 
-    def write(self, stamp_ns: int, efforts: Sequence[float]) -> bytes:
-        """The message of this stamp and these efforts (one per name, in order)."""
+    def write(self, stamp_ns: int, numbers: Sequence[float]) -> bytes:
+        """The message of this stamp and these numbers (as many as the template's)."""
         sec, nanosec = divmod(int(stamp_ns), _NANOSECONDS_PER_SECOND)
         return b"".join((self._head, _STAMP.pack(sec, nanosec), self._tail,
-                         self._efforts.pack(*efforts)))
+                         self._numbers.pack(*numbers)))
+
+
+class EffortsTemplate(StampedTemplate):
+    """:class:`StampedTemplate` of ``sensor_msgs/JointState`` messages of fixed frame and
+    names that carry efforts only (empty positions and velocities), as
+    :func:`write_joint_state` writes them."""
+
+    __slots__ = ()
+
+    def __init__(self, frame_id: str, names: Sequence[str]) -> None:
+        names = list(names)
+        super().__init__(lambda stamp_ns, efforts: write_joint_state(
+            stamp_ns, frame_id, names, effort=efforts), len(names))
 
 
 def write_clock(stamp_ns: int) -> bytes:
-    """``rosgraph_msgs/Clock``."""
-    writer = Writer()
-    writer.time_ns(stamp_ns)
-    return writer.bytes()
+    """``rosgraph_msgs/Clock`` (the header and the stamp: :meth:`Writer.time_ns` at once)."""
+    return LITTLE_ENDIAN_HEADER + _STAMP.pack(*divmod(int(stamp_ns), _NANOSECONDS_PER_SECOND))
 
 
 def read_stamp(data: bytes) -> int:

@@ -74,8 +74,16 @@ def current_estimate_to_msg(stamp: Time, current_ned: ArrayLike, covariance_ne: 
 def current_estimate_to_cdr(stamp_ns: int, current_ned: ArrayLike, covariance_ne: ArrayLike
                             ) -> bytes:
     """Serialized :func:`current_estimate_to_msg` (for a raw publisher)."""
-    return cdr.write_twist_with_covariance_stamped(
-        stamp_ns, WORLD_FRAME, _current_estimate_numbers(current_ned, covariance_ne))
+    return _estimate_template().write(stamp_ns,
+                                      _current_estimate_numbers(current_ned, covariance_ne))
+
+
+@functools.cache
+def _estimate_template() -> cdr.StampedTemplate:
+    """The fixed layout of a current estimate (in ``map``), made once."""
+    return cdr.StampedTemplate(
+        lambda stamp_ns, numbers: cdr.write_twist_with_covariance_stamped(
+            stamp_ns, WORLD_FRAME, numbers), cdr.TWIST_COVARIANCE_DOUBLES)
 
 
 def _current_estimate(stamp_ns: int, frame_id: str, numbers: Sequence[float]
@@ -99,7 +107,11 @@ def current_estimate_from_msg(msg: TwistWithCovarianceStamped
 
 
 def current_estimate_from_cdr(data: bytes) -> tuple[int, FloatArray, FloatArray]:
-    """:func:`current_estimate_from_msg` of a serialized message (a raw subscription)."""
+    """:func:`current_estimate_from_msg` of a serialized message (a raw subscription); one
+    in ``map`` as this module writes it is read at fixed offsets, any other field by field."""
+    known = _estimate_template().read(data)
+    if known is not None:
+        return _current_estimate(known[0], WORLD_FRAME, known[1])
     return _current_estimate(*read_cdr(cdr.read_twist_with_covariance_stamped, data,
                                        "current/estimate"))
 

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 from builtin_interfaces.msg import Time
 from geometry_msgs.msg import (
@@ -145,18 +147,33 @@ def wrench_stamped_from_msg(msg: WrenchStamped, what: str = "wrench/command"
     return stamp_to_nanoseconds(msg.header.stamp), wrench_from_msg(msg.wrench, what)
 
 
+@functools.lru_cache(maxsize=16)
+def _wrench_template(frame_id: str) -> cdr.StampedTemplate:
+    """The fixed layout of a WrenchStamped in this frame (one per frame, made once)."""
+    return cdr.StampedTemplate(
+        lambda stamp_ns, wrench: cdr.write_wrench_stamped(stamp_ns, frame_id, wrench), 6)
+
+
 def wrench_stamped_to_cdr(stamp_ns: int, tau_frd: ArrayLike, frame_id: str = BODY_FRAME
                           ) -> bytes:
     """Serialized :func:`wrench_stamped_to_msg` (for a raw publisher)."""
     fx, fy, fz, tx, ty, tz = floats(tau_frd, 6)
-    return cdr.write_wrench_stamped(stamp_ns, frame_id, (*frames.swap_body(fx, fy, fz),
-                                                         *frames.swap_body(tx, ty, tz)))
+    return _wrench_template(frame_id).write(stamp_ns, (*frames.swap_body(fx, fy, fz),
+                                                       *frames.swap_body(tx, ty, tz)))
 
 
 def wrench_stamped_from_cdr(data: bytes, what: str = "wrench/command"
                             ) -> tuple[int, FloatArray]:
-    """:func:`wrench_stamped_from_msg` of a serialized WrenchStamped (a raw subscription)."""
-    stamp_ns, frame_id, d = read_cdr(cdr.read_wrench_stamped, data, what)
-    check_frame(frame_id or BODY_FRAME, BODY_FRAME, what)
+    """:func:`wrench_stamped_from_msg` of a serialized WrenchStamped (a raw subscription).
+
+    A wrench in ``base_link`` as this module writes it is read at fixed offsets; any
+    other is read field by field.
+    """
+    known = _wrench_template(BODY_FRAME).read(data)
+    if known is not None:
+        stamp_ns, d = known
+    else:
+        stamp_ns, frame_id, d = read_cdr(cdr.read_wrench_stamped, data, what)
+        check_frame(frame_id or BODY_FRAME, BODY_FRAME, what)
     return stamp_ns, np.array((*body_vector(d[0:3], f"{what} force"),
                                *body_vector(d[3:6], f"{what} torque")))

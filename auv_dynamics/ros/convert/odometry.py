@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Sequence
 
 import numpy as np
@@ -51,11 +52,23 @@ def _state_from_message_frames(position: Sequence[float], orientation: Sequence[
     return np.array((*p, *q, *nu))
 
 
-def _covariance_list(covariance: ArrayLike | None, rotation: FloatArray) -> list[float]:
+#: The 36 numbers of a covariance not given.
+_NO_COVARIANCE = (0.0,) * 36
+
+
+def _covariance_list(covariance: ArrayLike | None, rotation: FloatArray) -> Sequence[float]:
     """Row-major 36 numbers of a 6x6 covariance rotated into the message frame (zeros: None)."""
     if covariance is None:
-        return [0.0] * 36
+        return _NO_COVARIANCE
     return frames.rotate_covariance(covariance, rotation).reshape(36).tolist()
+
+
+@functools.lru_cache(maxsize=16)
+def _template(frame_id: str, child_frame_id: str) -> cdr.StampedTemplate:
+    """The fixed layout of an Odometry of these frames (one per pair, made once)."""
+    return cdr.StampedTemplate(
+        lambda stamp_ns, numbers: cdr.write_odometry(stamp_ns, frame_id, child_frame_id,
+                                                     numbers), cdr.ODOMETRY_DOUBLES)
 
 
 def state_to_odometry(
@@ -99,8 +112,8 @@ def odometry_to_cdr(
 ) -> bytes:
     """Serialized :func:`state_to_odometry` (for a raw publisher)."""
     values = _state_to_message_frames(x)
-    return cdr.write_odometry(
-        stamp_ns, frame_id, child_frame_id,
+    return _template(frame_id, child_frame_id).write(
+        stamp_ns,
         (*values[_MESSAGE_POSE], *_covariance_list(pose_covariance_ned, frames.NED_TO_ENU),
          *values[_MESSAGE_TWIST], *_covariance_list(twist_covariance_frd, frames.FRD_TO_FLU)))
 
@@ -123,7 +136,14 @@ def odometry_from_cdr(data: bytes, what: str = "odometry") -> tuple[int, str, Fl
 def read_odometry_cdr(data: bytes, what: str = "odometry"
                       ) -> tuple[int, str, str, tuple[float, ...]]:
     """:func:`cdr.read_odometry`, raising :class:`MessageError`: the stamp and frames are
-    known even when :func:`state_of_odometry` then refuses the numbers."""
+    known even when :func:`state_of_odometry` then refuses the numbers.
+
+    An odometry in ``map`` / ``base_link`` as this module writes it is read at fixed
+    offsets; any other is read field by field.
+    """
+    known = _template(WORLD_FRAME, BODY_FRAME).read(data)
+    if known is not None:
+        return known[0], WORLD_FRAME, BODY_FRAME, known[1]
     return read_cdr(cdr.read_odometry, data, what)
 
 

@@ -3,6 +3,7 @@ magnetometer and altimeter (REP-117) <-> NED / FRD numbers."""
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Sequence
 from typing import NamedTuple
@@ -104,9 +105,16 @@ def imu_to_cdr(
     frame_id: str = BODY_FRAME,
 ) -> bytes:
     """Serialized :func:`imu_to_msg` (for a raw publisher)."""
-    return cdr.write_imu(stamp_ns, frame_id, _imu_numbers(
+    return _imu_template(frame_id).write(stamp_ns, _imu_numbers(
         q_ned_frd, gyro_frd, specific_force_frd, orientation_variance, gyro_variance,
         accel_variance))
+
+
+@functools.lru_cache(maxsize=16)
+def _imu_template(frame_id: str) -> cdr.StampedTemplate:
+    """The fixed layout of an Imu in this frame (one per frame, made once)."""
+    return cdr.StampedTemplate(
+        lambda stamp_ns, numbers: cdr.write_imu(stamp_ns, frame_id, numbers), cdr.IMU_DOUBLES)
 
 
 class ImuReading(NamedTuple):
@@ -146,7 +154,11 @@ def imu_reading_from_msg(msg: Imu) -> ImuReading:
 
 
 def imu_reading_from_cdr(data: bytes) -> ImuReading:
-    """:class:`ImuReading` of a serialized Imu (a raw subscription)."""
+    """:class:`ImuReading` of a serialized Imu (a raw subscription); one in ``base_link``
+    as this module writes it is read at fixed offsets, any other field by field."""
+    known = _imu_template(BODY_FRAME).read(data)
+    if known is not None:
+        return _imu_reading(known[0], BODY_FRAME, known[1])
     return _imu_reading(*read_cdr(cdr.read_imu, data, "imu/data"))
 
 
