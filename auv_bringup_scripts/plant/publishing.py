@@ -92,6 +92,8 @@ class StepPublisher:
                          "ground_truth/odometry": self.truth, "thrusters/state": self.thrust}
         if self.elevation is not None:
             self.by_topic["waves/elevation"] = self.elevation
+        self._stamp_ns: int | None = None
+        self._stamp_msg = Time()
 
     def publish_clock(self, t_ns: int) -> None:
         """``/clock = t_ns`` (lockstep only)."""
@@ -128,25 +130,32 @@ class StepPublisher:
                     gyro_variance=m.gyro_variance, accel_variance=m.accel_variance))
         if truth_read and imu_read:
             self.truth.publish(convert.odometry_to_cdr(plant.state, t_ns))
-        stamp = convert.stamp_from_nanoseconds(t_ns)  # for the typed messages that follow
-        self._publish_aiding(stamp, aiding)
+        self._publish_aiding(t_ns, aiding)
         if clock:
             self.publish_clock(t_ns)
         if wanted(self.thrust):
-            self.thrust.publish(convert.thrusts_to_joint_state(stamp, self.names,
+            self.thrust.publish(convert.thrusts_to_joint_state(self._stamp(t_ns), self.names,
                                                                plant.thrust_actual))
         if self.tether is not None and wanted(self.tether):
-            self.tether.publish(convert.wrench_stamped_to_msg(stamp, plant.tether_wrench))
+            self.tether.publish(convert.wrench_stamped_to_msg(self._stamp(t_ns),
+                                                              plant.tether_wrench))
         if self.elevation is not None and wanted(self.elevation):
             north, east = plant.state[0:2]
-            self.elevation.publish(convert.wave_elevation_to_msg(stamp, north, east,
-                                                                 plant.wave_elevation))
+            self.elevation.publish(convert.wave_elevation_to_msg(
+                self._stamp(t_ns), north, east, plant.wave_elevation))
         if self.truth_altitude is not None and wanted(self.truth_altitude):
             self.truth_altitude.publish(convert.altimeter_to_msg(
-                stamp, plant.altitude, 0.0, field_of_view_rad=0.0, min_range_m=0.0,
+                self._stamp(t_ns), plant.altitude, 0.0, field_of_view_rad=0.0, min_range_m=0.0,
                 max_range_m=math.inf, frame_id=convert.BODY_FRAME))
 
-    def _publish_aiding(self, stamp: Time, measurements: list[Any]) -> None:
+    def _stamp(self, t_ns: int) -> Time:
+        """The stamp of the typed messages of step ``t_ns``, made when the first is due
+        (with nobody reading them a step sends none)."""
+        if self._stamp_ns != t_ns:
+            self._stamp_ns, self._stamp_msg = t_ns, convert.stamp_from_nanoseconds(t_ns)
+        return self._stamp_msg
+
+    def _publish_aiding(self, t_ns: int, measurements: list[Any]) -> None:
         for m in measurements:
             entry = self._aiding.get(type(m))
             if entry is None:
@@ -154,7 +163,7 @@ class StepPublisher:
             publisher, build = entry
             if not wanted(publisher):
                 continue
-            msg = build(stamp, m)
+            msg = build(self._stamp(t_ns), m)
             if msg is not None:
                 publisher.publish(msg)
 
