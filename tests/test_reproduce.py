@@ -77,3 +77,14 @@ def test_only_reruns_the_named_studies_into_the_existing_document(tmp_path, monk
     assert ran == [tmp_path / "docs" / "figures"]
     assert "\nz\n## Performance" in text and "old waves" in text
     assert "  - navigation: commit " in text
+
+
+def test_only_performance_reruns_the_benchmarks_into_their_section(tmp_path, monkeypatch) -> None:
+    (tmp_path / "docs").mkdir()
+    (tmp_path / "docs" / "results.md").write_text(DOCUMENT)
+    monkeypatch.setattr(cli, "run_benchmarks", lambda: [("Batch", "N = 1000: 65x")])
+    assert cli.main(["--root", str(tmp_path), "--only", "performance"]) == 0
+    text = (tmp_path / "docs" / "results.md").read_text()
+    assert text.endswith("## Performance\n\n### Batch\n\n```\nN = 1000: 65x\n```\n")
+    assert "bench\n" not in text and "old navigation" in text
+    assert "  - performance: commit " in text

@@ -15,6 +15,8 @@ BENCHMARKS = (
     ("Tether solver vs surrogate", [sys.executable, "-m", "auv_tether.bench"]),
     ("Node graph (lockstep real-time factor, real-time jitter)",
      [sys.executable, "-m", "auv_bringup_scripts.bench_graph"]),
+    ("Batch simulation against the serial runner (10 s runs, CPU time)",
+     [sys.executable, "-m", "auv_control.bench_batch"]),
 )
 #: Seconds a benchmark may take.
 TIMEOUT_S = 900

@@ -21,6 +21,7 @@ from auv_bringup_scripts.reproduce.benchmarks import run_benchmarks
 from auv_bringup_scripts.reproduce.campaigns import campaigns
 from auv_bringup_scripts.reproduce.campaigns import document_lines as campaign_lines
 from auv_bringup_scripts.reproduce.document import (
+    performance_lines,
     reference_metrics_file,
     replace_sections,
     write_document,
@@ -65,9 +66,9 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--skip-benchmarks", action="store_true", help="leave out the benchmarks")
     parser.add_argument("--tether-samples", type=int, default=200, metavar="N",
                         help="fresh end points for the surrogate check (default 200)")
-    parser.add_argument("--only", nargs="+", choices=tuple(STUDIES), metavar="STUDY",
+    parser.add_argument("--only", nargs="+", choices=ONLY, metavar="STUDY",
                         help="rerun only these studies and replace their sections in the "
-                             f"existing docs/results.md ({', '.join(STUDIES)})")
+                             f"existing docs/results.md ({', '.join(ONLY)})")
     return parser
 
 
@@ -122,6 +123,8 @@ STUDIES: dict[str, Callable[[Path, Path], list[str]]] = {
     "recovery": lambda figures, work: recovery_lines(recovery()),
     "campaigns": lambda figures, work: campaign_lines(campaigns(work)),
 }
+#: What ``--only`` can rerun: the studies, and the benchmarks' "Performance" section.
+ONLY = (*STUDIES, "performance")
 
 
 def _rerun_studies(names: Sequence[str], docs: Path, work: Path, commit: str) -> int:
@@ -130,7 +133,8 @@ def _rerun_studies(names: Sequence[str], docs: Path, work: Path, commit: str) ->
     if not path.exists():
         raise SystemExit(f"auv-reproduce: --only needs an existing {path}; run it whole first")
     started = time.monotonic()
-    studies = [STUDIES[name](docs / "figures", work) for name in names]
+    studies = [STUDIES[name](docs / "figures", work) if name in STUDIES
+               else performance_lines(run_benchmarks()) for name in names]
     date = dt.datetime.now(dt.UTC).strftime("%Y-%m-%d %H:%M UTC")
     note = (f"{', '.join(names)}: commit {commit}, {date}, "
             f"{time.monotonic() - started:.0f} s")

@@ -147,7 +147,8 @@ def _beyond_the_papers(s: dict[str, Any]) -> list[str]:
     ]
 
 
-def _performance(benchmarks: Sequence[tuple[str, str]]) -> list[str]:
+def performance_lines(benchmarks: Sequence[tuple[str, str]]) -> list[str]:
+    """The "Performance" section: each benchmark's printout under its title."""
     lines = ["## Performance", ""]
     for title, text in benchmarks:
         lines += [f"### {title}", "", "```", text, "```", ""]
@@ -162,7 +163,7 @@ def write_document(path: Path, sections: dict[str, Any]) -> None:
     lines += _beyond_the_papers(sections)
     for study in sections.get("studies", []):  # sections of the studies, in run order
         lines += study
-    lines += _performance(sections["benchmarks"])
+    lines += performance_lines(sections["benchmarks"])
     path.write_text("\n".join(lines))
 
 
