@@ -5,14 +5,17 @@ from __future__ import annotations
 
 import importlib
 import importlib.util
+import json
 from pathlib import Path
 
 import pytest
+import yaml
 
 from auv_bringup_scripts.campaign import engine, ray_executor, worker
 from auv_bringup_scripts.campaign.errors import ExecutorError
 from auv_bringup_scripts.campaign.executors import LocalExecutor
-from auv_bringup_scripts.campaign.spec import parse_spec
+from auv_bringup_scripts.campaign.shipped import shipped_specs
+from auv_bringup_scripts.campaign.spec import Spec, parse_spec
 
 HAVE_RAY = importlib.util.find_spec("ray") is not None
 needs_ray = pytest.mark.skipif(not HAVE_RAY, reason="ray is not installed")
@@ -73,6 +76,31 @@ def test_a_killed_worker_loses_no_finished_row_and_its_chunk_reruns(
     assert result.failed == 0 and len(result.rows) == len(SPEC.cases)
     assert table(result.rows) == local_table
     assert table(result.rows)[victim.id]["status"] == "ok"
+
+
+def shortened(path: Path) -> Spec:
+    """A shipped spec with its whole grid, every run cut to 2 s and scored from the start."""
+    data = yaml.safe_load(path.read_text())
+    for grid in data["grid"] if isinstance(data["grid"], list) else [data["grid"]]:
+        grid["duration"] = 2
+        grid.pop("metrics_from", None)
+    return parse_spec(data, source=str(path))
+
+
+@needs_ray
+@pytest.mark.parametrize("name", sorted(shipped_specs()))
+def test_every_shipped_spec_gives_one_table_on_both_executors(ray_local, name: str,
+                                                              tmp_path: Path) -> None:
+    spec = shortened(shipped_specs()[name])
+    with LocalExecutor(2) as executor:
+        local = engine.run_campaign(spec, tmp_path / "local", executor, progress=False,
+                                    summary=False)
+    on_ray = engine.run_campaign(spec, tmp_path / "ray", ray_local, progress=False,
+                                 summary=False)
+    assert local.failed == 0 and on_ray.failed == 0
+    assert len(local.rows) == len(on_ray.rows) == len(spec.cases)
+    same = [json.dumps(table(r.rows), sort_keys=True) for r in (local, on_ray)]
+    assert same[0] == same[1]  # NaN figures (a PID has no sliding variable) as text
 
 
 def test_without_ray_the_error_says_what_to_install(monkeypatch: pytest.MonkeyPatch) -> None:
