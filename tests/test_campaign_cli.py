@@ -77,3 +77,29 @@ def test_run_spec_is_the_command_as_a_function(tmp_path: Path) -> None:
     result = cli.run_spec(path, out=tmp_path / "out", workers=1, progress=False)
     assert (result.ran, result.failed, len(result.rows)) == (4, 0, 4)
     assert result.table == tmp_path / "out" / "runs.parquet" and result.table.exists()
+
+
+def test_set_fixes_an_option_in_every_run_and_tags_the_default_directory(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture) -> None:
+    (tmp_path / "tiny.yaml").write_text(yaml.safe_dump(TINY))
+    monkeypatch.chdir(tmp_path)
+    argv = ["tiny.yaml", "--workers", "1", "--no-progress", "--set", "duration=1",
+            "--set", "controller=[smc]"]
+    assert cli.main(argv) == 0
+    (out,) = (tmp_path / "campaigns").iterdir()
+    assert out.name.startswith("tiny-") and len(out.name) == len("tiny-") + 8
+    table = pq.read_table(out / "runs.parquet").to_pylist()
+    assert len(table) == 2  # controller no longer a dimension: the two currents
+    assert {(r["duration"], r["controller"]) for r in table} == {(1.0, "smc")}
+    assert (out / "spec.yaml").read_text().endswith(
+        '# with --set {"controller": ["smc"], "duration": 1}\n')
+    assert "ran 2 runs (0 failed)" in capsys.readouterr().out
+    assert cli.main([*argv, "--dry-run"]) == 0
+    assert "2 already done" in capsys.readouterr().out  # the same settings: the same place
+
+
+@pytest.mark.parametrize("bad", ["duration", "=2", "duration=[1"])
+def test_a_bad_setting_is_refused(bad: str, capsys: pytest.CaptureFixture) -> None:
+    with pytest.raises(SystemExit):
+        cli.main(["auvdh_smc_1000", "--dry-run", "--set", bad])
+    assert "--set" in capsys.readouterr().err

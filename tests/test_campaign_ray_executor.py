@@ -9,13 +9,12 @@ import json
 from pathlib import Path
 
 import pytest
-import yaml
 
 from auv_bringup_scripts.campaign import engine, ray_executor, worker
 from auv_bringup_scripts.campaign.errors import ExecutorError
 from auv_bringup_scripts.campaign.executors import LocalExecutor
 from auv_bringup_scripts.campaign.shipped import shipped_specs
-from auv_bringup_scripts.campaign.spec import Spec, parse_spec
+from auv_bringup_scripts.campaign.spec import load_spec, parse_spec
 
 HAVE_RAY = importlib.util.find_spec("ray") is not None
 needs_ray = pytest.mark.skipif(not HAVE_RAY, reason="ray is not installed")
@@ -24,6 +23,8 @@ SPEC = parse_spec({"name": "ray-t", "grid": {
     "vehicle": "auvdh", "scenario": "step_y", "duration": 2, "rate": 20,
     "controller": ["smc", "pid"], "current_speed": [0.0, 0.5, 1.0],
     "current_direction_deg": 90}})
+#: Settings that make every run of a shipped spec 2 s long, scored from the start.
+QUICK = {"duration": 2, "metrics_from": 0}
 
 
 def table(rows) -> dict[str, dict]:
@@ -78,20 +79,11 @@ def test_a_killed_worker_loses_no_finished_row_and_its_chunk_reruns(
     assert table(result.rows)[victim.id]["status"] == "ok"
 
 
-def shortened(path: Path) -> Spec:
-    """A shipped spec with its whole grid, every run cut to 2 s and scored from the start."""
-    data = yaml.safe_load(path.read_text())
-    for grid in data["grid"] if isinstance(data["grid"], list) else [data["grid"]]:
-        grid["duration"] = 2
-        grid.pop("metrics_from", None)
-    return parse_spec(data, source=str(path))
-
-
 @needs_ray
 @pytest.mark.parametrize("name", sorted(shipped_specs()))
 def test_every_shipped_spec_gives_one_table_on_both_executors(ray_local, name: str,
                                                               tmp_path: Path) -> None:
-    spec = shortened(shipped_specs()[name])
+    spec = load_spec(shipped_specs()[name], QUICK)  # the grid whole, each run 2 s
     with LocalExecutor(2) as executor:
         local = engine.run_campaign(spec, tmp_path / "local", executor, progress=False,
                                     summary=False)

@@ -142,3 +142,39 @@ def test_load_spec_reads_the_file_and_keeps_its_text(tmp_path: Path) -> None:
         load_spec(path)
     with pytest.raises(SpecError, match="cannot read"):
         load_spec(tmp_path / "missing.yaml")
+
+
+def test_settings_replace_values_dimensions_and_distributions_in_every_grid(tmp_path) -> None:
+    base = {**BASE, "current_direction_deg": 90}
+    data = {"name": "s", "grid": [{**base, "controller": ["smc", "pid"], "seed": [0, 1]},
+                                  {**base, "vehicle": "vectored8", "controller": "nftsmc"}],
+            "random": {"samples": 3, "seed": 0, "duration": {"uniform": [2, 3]},
+                       "current_speed": {"uniform": [0, 1]}}}
+    path = tmp_path / "s.yaml"
+    path.write_text(yaml.safe_dump(data))
+    s = load_spec(path, {"duration": 1.5, "seed": 7})
+    assert len(s.cases) == 2 * 3 + 1 * 3  # seed no longer a dimension; 3 current draws
+    assert {values(c, "duration") for c in s.cases} == {1.5}
+    assert {values(c, "seed") for c in s.cases} == {7}
+    assert s.random_keys == ("current_speed",)
+    assert yaml.safe_load(path.read_text()) == data  # the file is not changed
+    assert '# with --set {"duration": 1.5, "seed": 7}' in s.text
+    alone = load_spec(_write(tmp_path / "r.yaml", {"name": "r", "random": data["random"]}),
+                      {"vehicle": "auvdh", "scenario": "hold", "duration": 1,
+                       "current_direction_deg": 0})
+    assert len(alone.cases) == 3 and {values(c, "duration") for c in alone.cases} == {1.0}
+    with pytest.raises(SpecError, match="unknown key 'bogus'"):
+        load_spec(path, {"bogus": 1})
+
+
+def test_a_settings_tag_is_the_same_however_the_settings_are_given() -> None:
+    from auv_bringup_scripts.campaign.spec import settings_tag
+
+    assert settings_tag({"a": 1, "b": "x"}) == settings_tag({"b": "x", "a": 1})
+    assert settings_tag({"a": 1}) != settings_tag({"a": 2})
+    assert len(settings_tag({"a": 1})) == 8
+
+
+def _write(path: Path, data: dict) -> Path:
+    path.write_text(yaml.safe_dump(data))
+    return path

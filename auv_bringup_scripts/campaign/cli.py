@@ -7,6 +7,7 @@ Examples::
     auv-campaign my_spec.yaml --out runs/c1 --workers 2
     auv-campaign my_spec.yaml --ray local               # a Ray instance on this machine
     auv-campaign my_spec.yaml --ray auto                # the Ray cluster this node is in
+    auv-campaign auvdh_smc_1000 --set duration=2 --set metrics_from=0   # a quick try
 
 Rerunning a spec into the same directory skips the runs already done.
 """
@@ -17,6 +18,9 @@ import argparse
 import sys
 from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
+
+import yaml
 
 from auv_bringup_scripts.campaign.choice import make_executor
 from auv_bringup_scripts.campaign.engine import (
@@ -27,7 +31,7 @@ from auv_bringup_scripts.campaign.engine import (
 )
 from auv_bringup_scripts.campaign.errors import CampaignError
 from auv_bringup_scripts.campaign.shipped import description, resolve_spec, shipped_specs
-from auv_bringup_scripts.campaign.spec import Spec, load_spec
+from auv_bringup_scripts.campaign.spec import Spec, load_spec, settings_tag
 from auv_bringup_scripts.campaign.store import ResultStore
 
 PROG = "auv-campaign"
@@ -44,6 +48,17 @@ def positive_int(text: str) -> int:
     if value < 1:
         raise argparse.ArgumentTypeError(f"must be >= 1, got {text}")
     return value
+
+
+def setting(text: str) -> tuple[str, Any]:
+    """argparse type: ``KEY=VALUE``, the value read as YAML (``2``, ``[smc, pid]``, ``0,1,0``)."""
+    key, sep, value = text.partition("=")
+    if not sep or not key.strip():
+        raise argparse.ArgumentTypeError(f"expected KEY=VALUE, got {text!r}")
+    try:
+        return key.strip(), yaml.safe_load(value)
+    except yaml.YAMLError as exc:
+        raise argparse.ArgumentTypeError(f"{key}: not a YAML value: {value!r}") from exc
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -69,6 +84,11 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--dry-run", action="store_true",
                         help="show what would run, run nothing")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+    parser.add_argument("--set", type=setting, action="append", default=[],
+                        metavar="KEY=VALUE",
+                        help="fix an auv-sim option in every run of the spec, replacing its "
+                             "value (a list is a dimension); the default result directory "
+                             "then gets a tag of the settings")
     return parser
 
 
@@ -128,8 +148,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     if args.spec is None:
         parser.error("give a spec (a YAML path or a shipped name; --list shows them)")
     try:
-        spec = load_spec(resolve_spec(args.spec))
-        out = args.out if args.out is not None else DEFAULT_ROOT / spec.name
+        settings = dict(args.set)
+        spec = load_spec(resolve_spec(args.spec), settings)
+        name = f"{spec.name}-{settings_tag(settings)}" if settings else spec.name
+        out = args.out if args.out is not None else DEFAULT_ROOT / name
         if args.dry_run:
             return _dry_run(spec, out, args)
         with make_executor(args.workers, args.ray) as executor:

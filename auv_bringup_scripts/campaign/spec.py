@@ -28,7 +28,10 @@ out the same (same id) run once.
 
 from __future__ import annotations
 
+import copy
+import hashlib
 import itertools
+import json
 import re
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
@@ -206,8 +209,31 @@ def parse_spec(data: Any, *, source: str = "<spec>", text: str = "") -> Spec:
                 duplicates=duplicates)
 
 
-def load_spec(path: str | Path) -> Spec:
-    """Read and check a spec file."""
+def with_settings(data: Mapping[str, Any], settings: Mapping[str, Any]) -> dict[str, Any]:
+    """The parsed YAML of a spec with ``settings`` fixed in every grid (a spec with only a
+    random section gets one grid for them), replacing any value or distribution the spec
+    had for those keys: e.g. ``{"duration": 2}`` for a quick run of a long spec."""
+    out = copy.deepcopy(dict(data))
+    grid = out.get("grid")
+    grids = grid if isinstance(grid, list) else [grid if grid is not None else {}]
+    for g in grids:
+        if isinstance(g, dict):
+            g.update(settings)
+    out["grid"] = grids if isinstance(grid, list) else grids[0]
+    if isinstance(out.get("random"), dict):
+        for key in settings:
+            out["random"].pop(key, None)
+    return out
+
+
+def settings_tag(settings: Mapping[str, Any]) -> str:
+    """A short name for a set of settings (8 hex digits), the same however they are given."""
+    text = json.dumps(dict(settings), sort_keys=True, default=str)
+    return hashlib.sha256(text.encode()).hexdigest()[:8]
+
+
+def load_spec(path: str | Path, settings: Mapping[str, Any] | None = None) -> Spec:
+    """Read and check a spec file (with ``settings`` fixed: :func:`with_settings`)."""
     path = Path(path)
     try:
         text = path.read_text()
@@ -217,4 +243,9 @@ def load_spec(path: str | Path) -> Spec:
         data = yaml.safe_load(text)
     except yaml.YAMLError as exc:
         raise SpecError(f"{path}: not valid YAML: {exc}") from exc
+    if settings:
+        if not isinstance(data, Mapping):
+            raise SpecError(f"{path}: a spec is a YAML mapping")
+        data = with_settings(data, settings)
+        text += f"\n# with --set {json.dumps(dict(settings), sort_keys=True, default=str)}\n"
     return parse_spec(data, source=str(path), text=text)
