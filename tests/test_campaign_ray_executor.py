@@ -23,8 +23,10 @@ SPEC = parse_spec({"name": "ray-t", "grid": {
     "vehicle": "auvdh", "scenario": "step_y", "duration": 2, "rate": 20,
     "controller": ["smc", "pid"], "current_speed": [0.0, 0.5, 1.0],
     "current_direction_deg": 90}})
-#: Settings that make every run of a shipped spec 2 s long, scored from the start.
+#: Settings that make every run of a shipped spec 2 s long, scored from the start (the
+#: recovery runs, a mission each, are cut to one seed and current instead).
 QUICK = {"duration": 2, "metrics_from": 0}
+QUICK_RECOVERY = {"seed": 0, "current_speed": 0.5}
 
 
 def table(rows) -> dict[str, dict]:
@@ -83,7 +85,9 @@ def test_a_killed_worker_loses_no_finished_row_and_its_chunk_reruns(
 @pytest.mark.parametrize("name", sorted(shipped_specs()))
 def test_every_shipped_spec_gives_one_table_on_both_executors(ray_local, name: str,
                                                               tmp_path: Path) -> None:
-    spec = load_spec(shipped_specs()[name], QUICK)  # the grid whole, each run 2 s
+    path = shipped_specs()[name]
+    quick = QUICK_RECOVERY if "runner: recovery" in path.read_text() else QUICK
+    spec = load_spec(path, quick)
     with LocalExecutor(2) as executor:
         local = engine.run_campaign(spec, tmp_path / "local", executor, progress=False,
                                     summary=False)

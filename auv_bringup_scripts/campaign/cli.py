@@ -30,6 +30,7 @@ from auv_bringup_scripts.campaign.engine import (
     run_campaign,
 )
 from auv_bringup_scripts.campaign.errors import CampaignError
+from auv_bringup_scripts.campaign.recovery_cases import is_recovery
 from auv_bringup_scripts.campaign.shipped import description, resolve_spec, shipped_specs
 from auv_bringup_scripts.campaign.spec import Spec, load_spec, settings_tag
 from auv_bringup_scripts.campaign.store import ResultStore
@@ -93,15 +94,17 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def run_spec(spec: str | Path, *, out: Path | None = None, workers: int | None = None,
-             ray: str | None = None, progress: bool = True) -> CampaignResult:
-    """Run a spec (path or shipped name) as the command would; for other tools.
+             ray: str | None = None, progress: bool = True,
+             settings: dict[str, Any] | None = None) -> CampaignResult:
+    """Run a spec (path or shipped name) as the command would (``settings`` as ``--set``
+    gives them); for other tools.
 
     Raises
     ------
     CampaignError
         For a bad spec or an executor that cannot start.
     """
-    loaded = load_spec(resolve_spec(str(spec)))
+    loaded = load_spec(resolve_spec(str(spec)), settings)
     with make_executor(workers, ray) as executor:
         return run_campaign(loaded, out if out is not None else DEFAULT_ROOT / loaded.name,
                             executor, progress=progress)
@@ -125,7 +128,8 @@ def _dry_run(spec: Spec, out: Path, args: argparse.Namespace) -> int:
           f"dropped), {len(spec.cases) - len(todo)} already done in {out}, {len(todo)} to run "
           f"in {len(make_chunks(todo, size))} chunks")
     for case in todo[:5]:
-        print(f"  {case.id}: auv-sim {' '.join(case.argv)}")
+        program = "recovery run" if is_recovery(case) else "auv-sim"
+        print(f"  {case.id}: {program} {' '.join(case.argv)}")
     if len(todo) > 5:
         print(f"  ... and {len(todo) - 5} more")
     return 0

@@ -7,13 +7,14 @@ Written in the spec as metric -> bound::
       max_abs_roll_deg: {below: 5}
       settling_time_s: {at_most: 30}
 
-Bounds: ``below`` (<), ``above`` (>), ``at_most`` (<=), ``at_least`` (>=); a
-metric may carry several. A run succeeds when it finished (``status`` ok) and
+Bounds: ``below`` (<), ``above`` (>), ``at_most`` (<=), ``at_least`` (>=), and
+``is`` (``true`` / ``false``) for a yes-or-no figure such as a recovery's
+``captured``; a metric may carry several. A run succeeds when it finished (``status`` ok) and
 every bound holds; a missing or undefined figure (``None``, NaN: e.g. a
 settling time that never came) fails its bound. Without a criterion, every
 finished run is a success. The metric names are those of
 :func:`auv_control.metrics.compute_metrics`, the navigation figures and
-``rows.FINAL_FIGURES``.
+``rows.FINAL_FIGURES`` and the recovery runs' figures.
 """
 
 from __future__ import annotations
@@ -30,9 +31,12 @@ import numpy as np
 from auv_bringup_scripts.campaign.errors import SpecError
 from auv_bringup_scripts.campaign.rows import FINAL_FIGURES, STATUS_OK
 from auv_control.metrics import compute_metrics
+from auv_control.recovery.monte_carlo import METRIC_KEYS as RECOVERY_METRIC_KEYS
 
 BOUNDS: dict[str, Callable[[float, float], bool]] = {
     "below": operator.lt, "above": operator.gt, "at_most": operator.le, "at_least": operator.ge}
+#: The bound of a yes-or-no figure.
+IS = "is"
 
 
 @functools.cache
@@ -44,7 +48,7 @@ def metric_names() -> tuple[str, ...]:
     x = np.zeros((2, 13))
     x[:, 3] = 1.0
     names = compute_metrics([0.0, 1.0], x, x, np.zeros((2, 6)), np.zeros((2, 0)))
-    return (*names, *METRIC_KEYS, *FINAL_FIGURES)
+    return (*names, *METRIC_KEYS, *FINAL_FIGURES, *RECOVERY_METRIC_KEYS)
 
 
 @dataclass(frozen=True)
@@ -53,17 +57,21 @@ class Bound:
 
     metric: str
     kind: str
-    value: float
+    value: float | bool
 
     def holds(self, row: Mapping[str, Any]) -> bool:
         """Whether the row's figure meets the bound (a missing figure does not)."""
         figure = row.get(self.metric)
+        if self.kind == IS:
+            return isinstance(figure, bool) and figure is self.value
         if figure is None or isinstance(figure, bool):
             return False
         figure = float(figure)
         return not math.isnan(figure) and BOUNDS[self.kind](figure, self.value)
 
     def __str__(self) -> str:
+        if self.kind == IS:
+            return f"{self.metric} is {'true' if self.value else 'false'}"
         return f"{self.metric} {self.kind.replace('_', ' ')} {self.value:g}"
 
 
@@ -102,9 +110,15 @@ def parse_criteria(value: Any, where: str) -> Criteria:
         if not (isinstance(spec, Mapping) and spec):
             raise SpecError(f"{where}: success.{metric} must be like {{below: 0.1}}, got {spec!r}")
         for kind, bound in spec.items():
+            if kind == IS:
+                if not isinstance(bound, bool):
+                    raise SpecError(f"{where}: success.{metric}.is must be true or false, "
+                                    f"got {bound!r}")
+                bounds.append(Bound(str(metric), IS, bound))
+                continue
             if kind not in BOUNDS:
                 raise SpecError(f"{where}: success.{metric}: unknown bound '{kind}'; known: "
-                                f"{', '.join(BOUNDS)}")
+                                f"{', '.join((*BOUNDS, IS))}")
             if isinstance(bound, bool) or not isinstance(bound, int | float):
                 raise SpecError(f"{where}: success.{metric}.{kind} must be a number, got "
                                 f"{bound!r}")

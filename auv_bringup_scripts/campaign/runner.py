@@ -23,6 +23,7 @@ import time
 from auv_bringup_scripts.campaign import options
 from auv_bringup_scripts.campaign.case import Case
 from auv_bringup_scripts.campaign.errors import CaseError
+from auv_bringup_scripts.campaign.recovery_cases import is_recovery, run_recovery_case
 from auv_bringup_scripts.campaign.rows import Row, failed_row, final_figures, ok_row
 from auv_control.batch import BatchError, FailedRun, run_batch
 from auv_control.closed_loop import SimConfig, run
@@ -110,9 +111,15 @@ def _group(cases: list[Case]) -> list[list[int]]:
 
 def run_chunk(cases: list[Case]) -> list[Row]:
     """One row per case, in order: each group of cases sharing a batch key as one batch
-    (see the module docstring), single cases through the serial runner."""
+    (see the module docstring), single cases through the serial runner, recovery cases
+    through the recovery Monte Carlo's run (:mod:`recovery_cases`)."""
     rows: list[Row | None] = [None] * len(cases)
-    for group in _group(cases):
+    for i, case in enumerate(cases):
+        if is_recovery(case):
+            rows[i] = run_recovery_case(case)
+    simulated = [i for i, case in enumerate(cases) if not is_recovery(case)]
+    for group in _group([cases[i] for i in simulated]):
+        group = [simulated[j] for j in group]
         members = [cases[i] for i in group]
         out = None
         if len(members) > 1:

@@ -33,20 +33,25 @@ import hashlib
 import itertools
 import json
 import re
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import yaml
 
-from auv_bringup_scripts.campaign import options
+from auv_bringup_scripts.campaign import options, recovery_cases
 from auv_bringup_scripts.campaign.case import Case, make_case
 from auv_bringup_scripts.campaign.criteria import Criteria, metric_names, parse_criteria
 from auv_bringup_scripts.campaign.errors import CaseError, SpecError
 from auv_bringup_scripts.campaign.sampling import Distribution, draw_samples, parse_distribution
 
-TOP_KEYS = ("name", "description", "grid", "random", "success", "summary")
+TOP_KEYS = ("name", "description", "runner", "grid", "random", "success", "summary")
+#: ``runner`` -> (key check, case maker): ``auv-sim`` runs (the default) or recovery runs.
+RUNNERS: dict[str, tuple[Callable[[str], str], Callable[[Mapping[str, Any]], Case]]] = {
+    "closed_loop": (options.check_key, make_case),
+    recovery_cases.RUNNER: (recovery_cases.check_key, recovery_cases.make_recovery_case),
+}
 SUMMARY_KEYS = ("heatmap", "group_by", "metrics")
 NAME_PATTERN = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]*$")
 
@@ -75,7 +80,7 @@ def _is_dimension(key: str, value: Any) -> bool:
     return True
 
 
-def _grid(where: str, grid: Any) -> tuple[dict[str, Any], dict[str, list[Any]]]:
+def _grid(where: str, grid: Any, runner: str) -> tuple[dict[str, Any], dict[str, list[Any]]]:
     if grid is None:
         return {}, {}
     if not isinstance(grid, Mapping):
@@ -83,7 +88,7 @@ def _grid(where: str, grid: Any) -> tuple[dict[str, Any], dict[str, list[Any]]]:
     fixed: dict[str, Any] = {}
     dims: dict[str, list[Any]] = {}
     for key, value in grid.items():
-        name = _key(where, "grid", key)
+        name = _key(where, "grid", key, runner)
         if _is_dimension(name, value):
             if not value:
                 raise SpecError(f"{where}: grid.{key} is an empty list")
@@ -93,23 +98,25 @@ def _grid(where: str, grid: Any) -> tuple[dict[str, Any], dict[str, list[Any]]]:
     return fixed, dims
 
 
-def _grids(where: str, grid: Any) -> list[tuple[dict[str, Any], dict[str, list[Any]]]]:
+def _grids(where: str, grid: Any, runner: str
+           ) -> list[tuple[dict[str, Any], dict[str, list[Any]]]]:
     """One grid, or the union of a list of grids."""
     if isinstance(grid, list):
         if not grid:
             raise SpecError(f"{where}: grid is an empty list of grids")
-        return [_grid(f"{where}: grid {i}", g) for i, g in enumerate(grid)]
-    return [_grid(where, grid)]
+        return [_grid(f"{where}: grid {i}", g, runner) for i, g in enumerate(grid)]
+    return [_grid(where, grid, runner)]
 
 
-def _key(where: str, section: str, key: Any) -> str:
+def _key(where: str, section: str, key: Any, runner: str) -> str:
     try:
-        return options.check_key(str(key))
+        return RUNNERS[runner][0](str(key))
     except CaseError as exc:
         raise SpecError(f"{where}: {section}: {exc}") from exc
 
 
-def _random(where: str, section: Any) -> tuple[dict[str, Distribution], int, int]:
+def _random(where: str, section: Any, runner: str
+            ) -> tuple[dict[str, Distribution], int, int]:
     if section is None:
         return {}, 1, 0
     if not isinstance(section, Mapping):
@@ -123,7 +130,7 @@ def _random(where: str, section: Any) -> tuple[dict[str, Distribution], int, int
     for key, value in section.items():
         if key in ("samples", "seed"):
             continue
-        name = _key(where, "random", key)
+        name = _key(where, "random", key, runner)
         dists[name] = parse_distribution(f"{where}: random.{key}", value)
     return dists, samples, seed
 
@@ -141,12 +148,12 @@ def _describe(values: Mapping[str, Any], keys: Sequence[str]) -> str:
     return ", ".join(f"{k}={values[k]!r}" for k in keys if k in values) or "the only case"
 
 
-def _cases(where: str, raw: list[dict[str, Any]], varying: Sequence[str]
+def _cases(where: str, raw: list[dict[str, Any]], varying: Sequence[str], runner: str
            ) -> tuple[tuple[Case, ...], int]:
     seen: dict[str, Case] = {}
     for index, values in enumerate(raw):
         try:
-            case = make_case(values)
+            case = RUNNERS[runner][1](values)
         except CaseError as exc:
             raise SpecError(f"{where}: case {index} ({_describe(values, varying)}): "
                             f"{exc}") from exc
@@ -189,11 +196,14 @@ def parse_spec(data: Any, *, source: str = "<spec>", text: str = "") -> Spec:
         raise SpecError(f"{source}: name must be letters, digits, '_', '-' or '.', got {name!r}")
     if data.get("grid") is None and data.get("random") is None:
         raise SpecError(f"{source}: a spec needs a grid, a random section or both")
-    dists, samples, seed = _random(source, data.get("random"))
+    runner = data.get("runner", "closed_loop")
+    if runner not in RUNNERS:
+        raise SpecError(f"{source}: runner must be one of {', '.join(RUNNERS)}, got {runner!r}")
+    dists, samples, seed = _random(source, data.get("random"), runner)
     draws = draw_samples(dists, samples, seed) if dists else []
     raw: list[dict[str, Any]] = []
     dimensions: dict[str, None] = {}
-    grids = _grids(source, data.get("grid"))
+    grids = _grids(source, data.get("grid"), runner)
     for index, (fixed, dims) in enumerate(grids):
         both = sorted((set(fixed) | set(dims)) & set(dists))
         if both:
@@ -201,7 +211,7 @@ def parse_spec(data: Any, *, source: str = "<spec>", text: str = "") -> Spec:
         raw += expand(fixed, dims, draws)
         # with several grids, a fixed key may still differ from one grid to the next
         dimensions.update(dict.fromkeys([*dims, *(fixed if len(grids) > 1 else ())]))
-    cases, duplicates = _cases(source, raw, (*dimensions, *dists))
+    cases, duplicates = _cases(source, raw, (*dimensions, *dists), runner)
     summary = _summary(source, data.get("summary"), cases)
     return Spec(name=name, cases=cases, dimensions=tuple(dimensions), random_keys=tuple(dists),
                 success=parse_criteria(data.get("success"), source), summary=summary,

@@ -120,7 +120,7 @@ STUDIES: dict[str, Callable[[Path, Path], list[str]]] = {
     "robust_control": lambda figures, work: robust_control_lines(robust_control(figures)),
     "waves": lambda figures, work: waves_lines(waves(figures)),
     "navigation": lambda figures, work: navigation_lines(navigation(figures)),
-    "recovery": lambda figures, work: recovery_lines(recovery()),
+    "recovery": lambda figures, work: recovery_lines(recovery(work)),
     "campaigns": lambda figures, work: campaign_lines(campaigns(work)),
 }
 #: What ``--only`` can rerun: the studies, and the benchmarks' "Performance" section.

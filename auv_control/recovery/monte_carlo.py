@@ -32,6 +32,10 @@ from auv_control.recovery.offline import simulate
 MC_RATE_HZ = 20.0
 #: Keys of a row besides the run's metrics.
 ROW_KEYS = ("case", "current_speed", "seed")
+#: The figures of a row (its keys after :data:`ROW_KEYS`, less ``wall_time_s``).
+METRIC_KEYS = ("current_across_deg", "captured", "attempts", "lateral_offset_m",
+               "heading_misalignment_deg", "relative_speed_mps", "hoop_margin_s",
+               "detection_range_m", "failure", "passages", "final_phase", "sim_time_s")
 
 
 @dataclass(frozen=True)
