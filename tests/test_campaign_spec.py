@@ -8,7 +8,7 @@ import pytest
 import yaml
 
 from auv_bringup_scripts.campaign.errors import SpecError
-from auv_bringup_scripts.campaign.spec import load_spec, parse_spec
+from auv_bringup_scripts.campaign.spec import load_spec, parse_spec, settings_tag
 
 BASE = {"vehicle": "auvdh", "scenario": "step_y", "duration": 2, "rate": 20}
 
@@ -168,8 +168,6 @@ def test_settings_replace_values_dimensions_and_distributions_in_every_grid(tmp_
 
 
 def test_a_settings_tag_is_the_same_however_the_settings_are_given() -> None:
-    from auv_bringup_scripts.campaign.spec import settings_tag
-
     assert settings_tag({"a": 1, "b": "x"}) == settings_tag({"b": "x", "a": 1})
     assert settings_tag({"a": 1}) != settings_tag({"a": 2})
     assert len(settings_tag({"a": 1})) == 8

@@ -114,15 +114,12 @@ def run_chunk(cases: list[Case]) -> list[Row]:
     (see the module docstring), single cases through the serial runner, recovery cases
     through the recovery Monte Carlo's run (:mod:`recovery_cases`)."""
     rows: list[Row | None] = [None] * len(cases)
-    for i, case in enumerate(cases):
-        if is_recovery(case):
-            rows[i] = run_recovery_case(case)
-    simulated = [i for i, case in enumerate(cases) if not is_recovery(case)]
-    for group in _group([cases[i] for i in simulated]):
-        group = [simulated[j] for j in group]
+    for group in _group(cases):  # a recovery case's key names its runner: groups are one kind
         members = [cases[i] for i in group]
         out = None
-        if len(members) > 1:
+        if is_recovery(members[0]):
+            out = [run_recovery_case(case) for case in members]
+        elif len(members) > 1:
             try:
                 out = _batch_rows(members)
             except (BatchError, CaseError):

@@ -23,6 +23,7 @@ values (NaN, frames, names) is the caller's job.
 
 from __future__ import annotations
 
+import functools
 import struct
 from collections.abc import Callable, Sequence
 
@@ -304,6 +305,13 @@ class StampedTemplate:
         sec, nanosec = divmod(int(stamp_ns), _NANOSECONDS_PER_SECOND)
         return b"".join((self._head, _STAMP.pack(sec, nanosec), self._tail,
                          self._numbers.pack(*numbers)))
+
+
+@functools.lru_cache(maxsize=64)
+def stamped_template(write: Callable[..., bytes], count: int, *frames: str) -> StampedTemplate:
+    """The :class:`StampedTemplate` of the messages ``write(stamp_ns, *frames, numbers)``
+    writes, ``count`` numbers each (one per writer and frames, made once)."""
+    return StampedTemplate(lambda stamp_ns, numbers: write(stamp_ns, *frames, numbers), count)
 
 
 class EffortsTemplate(StampedTemplate):

@@ -78,12 +78,10 @@ def current_estimate_to_cdr(stamp_ns: int, current_ned: ArrayLike, covariance_ne
                                       _current_estimate_numbers(current_ned, covariance_ne))
 
 
-@functools.cache
 def _estimate_template() -> cdr.StampedTemplate:
-    """The fixed layout of a current estimate (in ``map``), made once."""
-    return cdr.StampedTemplate(
-        lambda stamp_ns, numbers: cdr.write_twist_with_covariance_stamped(
-            stamp_ns, WORLD_FRAME, numbers), cdr.TWIST_COVARIANCE_DOUBLES)
+    """The fixed layout of a current estimate (in ``map``)."""
+    return cdr.stamped_template(cdr.write_twist_with_covariance_stamped,
+                                cdr.TWIST_COVARIANCE_DOUBLES, WORLD_FRAME)
 
 
 def _current_estimate(stamp_ns: int, frame_id: str, numbers: Sequence[float]

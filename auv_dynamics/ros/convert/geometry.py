@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import functools
-
 import numpy as np
 from builtin_interfaces.msg import Time
 from geometry_msgs.msg import (
@@ -147,11 +145,9 @@ def wrench_stamped_from_msg(msg: WrenchStamped, what: str = "wrench/command"
     return stamp_to_nanoseconds(msg.header.stamp), wrench_from_msg(msg.wrench, what)
 
 
-@functools.lru_cache(maxsize=16)
 def _wrench_template(frame_id: str) -> cdr.StampedTemplate:
-    """The fixed layout of a WrenchStamped in this frame (one per frame, made once)."""
-    return cdr.StampedTemplate(
-        lambda stamp_ns, wrench: cdr.write_wrench_stamped(stamp_ns, frame_id, wrench), 6)
+    """The fixed layout of a WrenchStamped in this frame."""
+    return cdr.stamped_template(cdr.write_wrench_stamped, 6, frame_id)
 
 
 def wrench_stamped_to_cdr(stamp_ns: int, tau_frd: ArrayLike, frame_id: str = BODY_FRAME

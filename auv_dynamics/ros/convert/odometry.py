@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import functools
 from collections.abc import Sequence
 
 import numpy as np
@@ -63,12 +62,10 @@ def _covariance_list(covariance: ArrayLike | None, rotation: FloatArray) -> Sequ
     return frames.rotate_covariance(covariance, rotation).reshape(36).tolist()
 
 
-@functools.lru_cache(maxsize=16)
 def _template(frame_id: str, child_frame_id: str) -> cdr.StampedTemplate:
-    """The fixed layout of an Odometry of these frames (one per pair, made once)."""
-    return cdr.StampedTemplate(
-        lambda stamp_ns, numbers: cdr.write_odometry(stamp_ns, frame_id, child_frame_id,
-                                                     numbers), cdr.ODOMETRY_DOUBLES)
+    """The fixed layout of an Odometry of these frames."""
+    return cdr.stamped_template(cdr.write_odometry, cdr.ODOMETRY_DOUBLES, frame_id,
+                                child_frame_id)
 
 
 def state_to_odometry(

@@ -3,7 +3,6 @@ magnetometer and altimeter (REP-117) <-> NED / FRD numbers."""
 
 from __future__ import annotations
 
-import functools
 import math
 from collections.abc import Sequence
 from typing import NamedTuple
@@ -110,11 +109,9 @@ def imu_to_cdr(
         accel_variance))
 
 
-@functools.lru_cache(maxsize=16)
 def _imu_template(frame_id: str) -> cdr.StampedTemplate:
-    """The fixed layout of an Imu in this frame (one per frame, made once)."""
-    return cdr.StampedTemplate(
-        lambda stamp_ns, numbers: cdr.write_imu(stamp_ns, frame_id, numbers), cdr.IMU_DOUBLES)
+    """The fixed layout of an Imu in this frame."""
+    return cdr.stamped_template(cdr.write_imu, cdr.IMU_DOUBLES, frame_id)
 
 
 class ImuReading(NamedTuple):
